@@ -1,4 +1,6 @@
-add_executable(cablekit_cli main.cpp format.cpp plot.cpp)
+# Every apps/*.cpp is part of the tool (main.cpp, common.cpp, format.cpp, plot.cpp, cmd_*.cpp).
+file(GLOB CABLEKIT_CLI_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/*.cpp)
+add_executable(cablekit_cli ${CABLEKIT_CLI_SOURCES})
 set_target_properties(cablekit_cli PROPERTIES OUTPUT_NAME cablekit)
 target_link_libraries(cablekit_cli PRIVATE cablekit::cablekit CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
                       cablekit_warnings)

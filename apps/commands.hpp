@@ -1,0 +1,18 @@
+// The subcommands of the cablekit tool, one adder per source file. Each adds its subcommands to
+// `app` with callbacks that run the command and store its exit code in `rc`.
+#pragma once
+
+#include <CLI/CLI.hpp>
+
+namespace cablekit::cli {
+
+/// robots, show (cmd_robots.cpp).
+void addRobotCommands(CLI::App& app, int& rc);
+/// ik, fk, analyze (cmd_kinematics.cpp).
+void addKinematicsCommands(CLI::App& app, int& rc);
+/// tensions, indices (cmd_statics.cpp).
+void addStaticsCommands(CLI::App& app, int& rc);
+/// workspace, compare (cmd_workspace.cpp).
+void addWorkspaceCommands(CLI::App& app, int& rc);
+
+}  // namespace cablekit::cli

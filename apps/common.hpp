@@ -1,0 +1,47 @@
+// Helpers shared by the commands of the cablekit tool: poses, blocks and robots as text and JSON.
+#pragma once
+
+#include <CLI/CLI.hpp>
+#include <nlohmann/json.hpp>
+#include <numbers>
+#include <string>
+#include <utility>
+
+#include "cablekit/model/robot_model.hpp"
+#include "cablekit/types.hpp"
+
+namespace cablekit::cli {
+
+/// Radians per degree.
+inline constexpr double kDeg = std::numbers::pi / 180.0;
+
+/// File-format name of a frame exit type.
+const char* exitName(FrameExit::Type t);
+/// Reads a pose option in SI or mm/deg; throws naming the option and the expected coordinates.
+Pose readPose(const RobotModel& r, const std::string& text, bool mmDeg, const std::string& option);
+/// Reads --blocks (empty: the home blocks); throws when a value is outside its guide's travel.
+BlockVector readBlocks(const RobotModel& r, const std::string& text);
+/// A pose as a JSON object keyed by the pattern's coordinate names.
+nlohmann::json poseJson(const RobotModel& r, const Pose& p);
+/// A pose as "x = 1 mm, theta = 2 deg".
+std::string poseText(const RobotModel& r, const Pose& p);
+/// Name, motion, DOF, cables, blocks and class of a robot.
+nlohmann::json robotSummary(const RobotModel& r);
+/// Everything the robot file says, as JSON.
+nlohmann::json robotJson(const RobotModel& r);
+/// Prints a JSON document, indented, on stdout.
+void printJson(const nlohmann::json& j);
+/// Tension limits (f_min, f_max) of every cable.
+std::pair<CableVector, CableVector> tensionLimits(const RobotModel& r);
+
+/// Options most robot commands share.
+struct RobotArgs {
+  std::string robot;    ///< Built-in name or .yaml path.
+  bool json = false;    ///< --json.
+  bool mm_deg = false;  ///< --mm-deg.
+  std::string blocks;   ///< --blocks.
+};
+/// Adds ROBOT (required) and, with `common`, --json, --mm-deg and --blocks.
+void addRobotArgs(CLI::App* c, RobotArgs& a, bool common = true);
+
+}  // namespace cablekit::cli
