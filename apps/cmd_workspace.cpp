@@ -6,8 +6,11 @@
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
+
+#include <algorithm>
 #include <fstream>
-#include <map>
+#include <limits>
+#include <numbers>
 #include "cablekit/cablekit.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -19,126 +22,72 @@ namespace {
 
 using nlohmann::json;
 
-/// Thesis Table 2.1 (theta_e = 0): max, min, mean, sd of each index for the three planar CRPMs.
-const std::map<std::string, std::map<std::string, std::array<double, 4>>>& thesisTable21() {
-  static const std::map<std::string, std::map<std::string, std::array<double, 4>>> t = {
-      {"feriba3",
-       {{"iF", {1.00, 0.65, 0.78, 0.08}},
-        {"iM", {1.00, 0.62, 0.77, 0.09}},
-        {"iI", {0.65, 0.59, 0.62, 0.01}},
-        {"P", {2.42, 1.00, 1.74, 0.36}},
-        {"dexterity", {1.00, 0.79, 0.85, 0.05}},
-        {"inertial", {1.00, 0.69, 0.78, 0.07}}}},
-      {"cddr",
-       {{"iF", {0.96, 0.50, 0.73, 0.10}},
-        {"iM", {0.99, 0.47, 0.70, 0.12}},
-        {"iI", {0.64, 0.56, 0.60, 0.02}},
-        {"P", {3.97, 1.00, 1.95, 0.65}},
-        {"dexterity", {0.75, 0.70, 0.73, 0.02}},
-        {"inertial", {0.68, 0.60, 0.65, 0.02}}}},
-      {"cdhd",
-       {{"iF", {0.94, 0.34, 0.68, 0.14}},
-        {"iM", {0.81, 0.28, 0.53, 0.12}},
-        {"iI", {0.67, 0.54, 0.60, 0.03}},
-        {"P", {7.55, 1.00, 2.46, 1.26}},
-        {"dexterity", {0.84, 0.58, 0.67, 0.06}},
-        {"inertial", {0.78, 0.45, 0.57, 0.07}}}},
-  };
-  return t;
+/// Labels of the comparison's channels on maps (thesis Figs 2.6-2.11).
+const char* comparisonLabel(const std::string& key) {
+  if (key == "iF") return "i_F / i_F,max (thesis Fig. 2.6)";
+  if (key == "iM") return "i_M / i_M,max (Fig. 2.7)";
+  if (key == "iI") return "i_I, force-moment coupling (Fig. 2.8)";
+  if (key == "P") return "P / P_min, f_max = 10 f_min (Fig. 2.9)";
+  if (key == "dexterity") return "dexterity 1/kappa(A_bar) (Fig. 2.10)";
+  return "inertial isotropy 1/kappa(Lambda_bar) (Fig. 2.11)";
 }
 
-int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson) {
+int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
+               const std::string& mapsDir, const std::string& orientations, int mapPoints) {
   if (robots.empty())
     throw Error("compare: give one or more robots, e.g. cablekit compare feriba3 cddr cdhd");
   if (points < 11 || points > 2001)
     throw Error(fmt::format("--points: {} is outside [11, 2001]", points));
-  const std::vector<std::string> keys = {"iF", "iM", "iI", "P", "dexterity", "inertial"};
+  if (mapPoints < 11 || mapPoints > 2001)
+    throw Error(fmt::format("--map-points: {} is outside [11, 2001]", mapPoints));
+  std::vector<double> thetas = {-30, 0, 30};
+  if (!orientations.empty()) thetas = parseList(orientations, "--orientations");
+  const auto& keys = planarComparisonNames();
   json out = {{"robots", json::object()}};
+  const bool tty = !asJson && isatty(fileno(stderr));
   for (const std::string& name : robots) {
     const RobotModel r = loadRobot(name);
-    if (r.motion() != MotionPattern::PlanarRigid)
-      throw Error(
-          fmt::format("compare: robot '{}' is {}; the comparison of thesis 2.5 is for planar rigid "
-                      "(1R2T) robots",
-                      r.name(), fileName(r.motion())));
-    // The layout's side l (extent of the exits), the reference circle of radius l/4 about their
-    // centre, the attachment radius r of the normalisation iM,max = 2 r f_max (thesis 2.5.4.1).
-    Eigen::Vector2d lo(1e300, 1e300), hi(-1e300, -1e300);
-    double ra = 0;
-    for (const Cable& c : r.cables()) {
-      lo = lo.cwiseMin(c.exit.point.head<2>()), hi = hi.cwiseMax(c.exit.point.head<2>());
-      ra = std::max(ra, c.attachment.type == Attachment::Type::Circle ? c.attachment.radius
-                                                                      : c.attachment.point.norm());
-    }
-    const double side = (hi - lo).maxCoeff();
-    const Eigen::Vector2d centre = 0.5 * (lo + hi);
-    const double fmax = r.cable(0).f_max;
-    KinematicsData home(r);
-    Pose x0 = r.home();
-    x0[0] = centre.x(), x0[1] = centre.y();
-    if (inverseKinematics(r, x0, home) != KinematicsStatus::Ok)
-      throw Error(fmt::format("compare: robot '{}': no kinematics at the layout centre", r.name()));
-    GridSpec g;
-    g.lo = {centre.x() - side / 2, centre.y() - side / 2, 0};
-    g.hi = {centre.x() + side / 2, centre.y() + side / 2, 0};
-    g.points = {points, points, 1};
-    g.base = x0;
-    // L_A is the design constant (2.26): (2.16) at an isotropic pose of the layout when there is
-    // one (Feriba-3: the centre; CDHD: (0, +-122.5) mm, found on a coarse grid), else at the
-    // centre (the CDDR, which is nowhere isotropic).
-    GridSpec coarse = g;  // the layout's square less a 10 % band along its edges
-    coarse.lo = {centre.x() - 0.4 * side, centre.y() - 0.4 * side, 0};
-    coarse.hi = {centre.x() + 0.4 * side, centre.y() + 0.4 * side, 0};
-    coarse.points = {101, 101, 1};
-    const GridResult local = evaluateGrid(
-        r, coarse, {"dexterity", "L"},
-        [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-          double v = 0;
-          o[0] = dexterity(m, k, DexterityOptions{}, v) == IndexStatus::Ok ? v : std::nan("");
-          o[1] = characteristicLength(m, k);
-        });
-    double best = -1, LA = characteristicLength(r, home);
-    for (int i = 0; i < coarse.size(); ++i)
-      if (std::isfinite(local.at(i, 0)) && local.at(i, 0) > best + 1e-12)
-        best = local.at(i, 0), LA = local.at(i, 1);
-    const double LL = inertialCharacteristicLength(r, LA);  // (2.25)
-    const double R = side / 4;
-    const GridResult res = evaluateGrid(
-        r, g, keys, [&](const RobotModel& m, const Pose& x, const KinematicsData& k, double* o) {
-          for (int c = 0; c < 6; ++c) o[c] = std::nan("");
-          if (std::hypot(x[0] - centre.x(), x[1] - centre.y()) > R * (1 + 1e-12)) return;
-          thread_local WrenchSetWorkspace ws;
-          const CableVector flo =
-              CableVector::Zero(m.numCables());  // footnote 1 of 2.1: f_min neglected
-          CableVector fhi(m.numCables());
-          for (int i = 0; i < m.numCables(); ++i) fhi[i] = m.cable(i).f_max;
-          ManipulabilityIndices mi;
-          if (availableWrenchSet(k.A, flo, fhi, ws) == WrenchSetStatus::Ok &&
-              manipulabilityIndices(ws, forceDimensions(m.motion()), mi) == WrenchSetStatus::Ok) {
-            const ManipulabilityMaxima mx = planarCrpmIndexMaxima(fmax, ra);
-            o[0] = mi.force / mx.force, o[1] = mi.moment / mx.moment, o[2] = mi.coupling;
-          }
-          PowerOptions po;
-          po.bound_ratio = 10;  // Table 2.1: f_max = 10 f_min
-          PowerDissipation pd;
-          if (powerDissipation(m, k, po, pd) == PowerStatus::Ok) o[3] = pd.ratio;
-          double v = 0;
-          if (dexterity(m, k, DexterityOptions{LA}, v) == IndexStatus::Ok) o[4] = v;
-          if (inertialIsotropy(m, k, InertiaOptions{LL}, v) == IndexStatus::Ok) o[5] = v;
-        });
+    const PlanarComparisonSetup s = planarComparisonSetup(r);
+    const GridResult res = planarComparisonGrid(r, s, points, r.home()[2], true);
     json rj = json::object();
-    const auto& thesis = thesisTable21();
-    const auto t = thesis.find(r.name());
     for (int c = 0; c < 6; ++c) {
       const RegionStatistics st = statistics(res, c);
       rj[keys[static_cast<size_t>(c)]] = {
           {"max", st.max}, {"min", st.min}, {"mean", st.mean}, {"sd", st.sd}, {"points", st.count}};
     }
     out["robots"][r.name()] = rj;
-    if (t != thesis.end()) out["thesis"][r.name()] = t->second;
-    out["settings"][r.name()] = {{"side", side}, {"reference_radius", R}, {"attachment_radius", ra},
-                                 {"L_A", LA},    {"L_Lambda", LL},        {"grid_points", points}};
+    if (const auto t = thesisTable21(r.name()); !t.empty())
+      for (const auto& [k, v] : t) out["thesis"][r.name()][k] = v;
+    out["settings"][r.name()] = {{"side", s.side},
+                                 {"reference_radius", s.reference_radius},
+                                 {"attachment_radius", s.attachment_radius},
+                                 {"L_A", s.characteristic_length},
+                                 {"L_Lambda", s.inertial_length},
+                                 {"grid_points", points}};
+    if (mapsDir.empty()) continue;
+    // Figs 2.6-2.11: the whole square at each orientation, the reference circle drawn.
+    for (const double deg : thetas) {
+      if (tty) std::fprintf(stderr, "\rcompare: maps of %s at %+.0f deg   ", r.name().c_str(), deg);
+      const GridResult map = planarComparisonGrid(r, s, mapPoints, deg * kDeg, false);
+      for (int c = 0; c < 6; ++c) {
+        const std::string& k = keys[static_cast<size_t>(c)];
+        const std::string stem =
+            fmt::format("{}/{}_{}_theta{}{}", mapsDir, r.name(), k, deg < 0 ? "m" : "p",
+                        static_cast<int>(std::lround(std::fabs(deg))));
+        MapOptions mo;
+        mo.title = fmt::format("{}: {} at theta_e = {} deg", r.name(), k, num(deg));
+        mo.label = comparisonLabel(k);
+        mo.reference_radius = s.reference_radius, mo.reference_centre = s.centre;
+        if (k == "P") mo.levels = {1.1, 1.25, 1.5, 2, 3, 4, 6, 8, 10};  // Fig. 2.9: 1 to 10
+        contourMap(r, map, c, stem, mo);
+        out["maps"].push_back(stem + ".png");
+        std::ofstream csv(stem + ".csv");
+        if (!csv) throw Error("--maps: cannot write " + stem + ".csv");
+        writeCsv(r, map, csv);
+      }
+    }
   }
+  if (tty && !mapsDir.empty()) std::fprintf(stderr, "\n");
   if (asJson) {
     printJson(out);
     return 0;
@@ -162,6 +111,8 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson) 
                  v["sd"].get<double>(), th);
     }
   }
+  if (!mapsDir.empty())
+    fmt::print("wrote {} maps (PNG, SVG, CSV) to {}\n", out["maps"].size(), mapsDir);
   return 0;
 }
 
@@ -172,11 +123,92 @@ struct IndexFunction {
   PoseFunction f;
 };
 
-std::vector<IndexFunction> workspaceIndices() {
+/// What the tension-dependent indices use: bounds, a wrench to exert and a required box about it.
+struct IndexSettings {
+  CableVector f_min, f_max;
+  Wrench wrench, box;
+};
+
+/// Smallest angle (rad) between a cable and a platform side at its attachment, Ennaiem (9) with
+/// the sides taken as the two edges of the attachments' convex hull at each attachment (both, so
+/// the value is conservative); NaN unless planar with at least three distinct attachments.
+double smallestCablePlatformAngle(const RobotModel& m, const KinematicsData& k) {
+  if (!isPlanar(m.motion())) return std::nan("");
+  std::vector<Eigen::Vector2d> pts;
+  for (const Cable& c : m.cables()) {
+    const Eigen::Vector2d p = c.attachment.point.head<2>();
+    bool seen = false;
+    for (const auto& q : pts) seen = seen || (q - p).norm() < 1e-9;
+    if (!seen) pts.push_back(p);
+  }
+  if (pts.size() < 3) return std::nan("");
+  // Convex hull (monotone chain), counter-clockwise.
+  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  std::vector<Eigen::Vector2d> h(2 * pts.size());
+  size_t n = 0;
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  for (size_t i = 0; i < pts.size(); ++i) {
+    while (n >= 2 && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
+    h[n++] = pts[i];
+  }
+  for (size_t i = pts.size() - 1, t = n + 1; i-- > 0;) {
+    while (n >= t && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
+    h[n++] = pts[i];
+  }
+  h.resize(n - 1);
+  double best = std::numbers::pi;
+  for (int i = 0; i < m.numCables(); ++i) {
+    const Eigen::Vector2d p = m.cable(i).attachment.point.head<2>();
+    for (size_t v = 0; v < h.size(); ++v) {
+      if ((h[v] - p).norm() > 1e-9) continue;
+      for (const auto& q : {h[(v + 1) % h.size()], h[(v + h.size() - 1) % h.size()]}) {
+        const Vec3 e = k.rotation * Vec3((q - p).x(), (q - p).y(), 0).normalized();
+        const double c = std::clamp(k.unit_vectors.col(i).dot(e), -1.0, 1.0);
+        best = std::min(best, std::acos(c));
+      }
+    }
+  }
+  return best;
+}
+
+std::vector<IndexFunction> workspaceIndices(const IndexSettings& s) {
+  const double nan = std::numeric_limits<double>::quiet_NaN();
+  auto indices = [s](const RobotModel& m, const KinematicsData& k, ManipulabilityIndices& mi) {
+    thread_local WrenchSetWorkspace ws;
+    return availableWrenchSet(k.A, s.f_min, s.f_max, ws) == WrenchSetStatus::Ok &&
+           manipulabilityIndices(ws, forceDimensions(m.motion()), mi) == WrenchSetStatus::Ok;
+  };
   return {
       {"closure", "wrench closure (1 = yes)",
        [](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
          o[0] = wrenchClosure(k.A).closed() ? 1.0 : std::nan("");
+       }},
+      {"feasible", "tensions within [f_min, f_max] exert --wrench (1 = yes)",
+       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
+         MinimumNormResult r;
+         minimumNormTensions(k.A, s.wrench, s.f_min, s.f_max, TensionOptions{}, r);
+         o[0] = r.ok() ? 1.0 : std::nan("");
+       }},
+      {"tension", "largest minimum-norm tension for --wrench [N]",
+       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
+         MinimumNormResult r;
+         minimumNormTensions(k.A, s.wrench, s.f_min, s.f_max, TensionOptions{}, r);
+         o[0] = r.ok() ? r.f.maxCoeff() : std::nan("");
+       }},
+      {"capacity", "capacity margin of the box --wrench +- --box [N, N m]",
+       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
+         thread_local WrenchSetWorkspace ws;
+         o[0] = availableWrenchSet(k.A, s.f_min, s.f_max, ws) == WrenchSetStatus::Ok
+                    ? capacityMarginBox(ws, s.wrench, s.box)
+                    : std::nan("");
+       }},
+      {"angle", "smallest cable-platform angle [deg] (Ennaiem 9)",
+       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
+         o[0] = smallestCablePlatformAngle(m, k) / kDeg;
        }},
       {"condition", "1/cond(A) of the structure matrix",
        [](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
@@ -200,18 +232,20 @@ std::vector<IndexFunction> workspaceIndices() {
          o[0] =
              powerDissipation(m, k, PowerOptions{}, p) == PowerStatus::Ok ? p.ratio : std::nan("");
        }},
-      {"iF", "isotropic force iF [N] (thesis 2.3, 0 <= f <= f_max)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         thread_local WrenchSetWorkspace ws;
-         const CableVector lo = CableVector::Zero(m.numCables());
-         CableVector hi(m.numCables());
-         for (int i = 0; i < m.numCables(); ++i) hi[i] = m.cable(i).f_max;
+      {"iF", "isotropic force iF [N] (thesis 2.3, f_min <= f <= f_max)",
+       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
          ManipulabilityIndices mi;
-         o[0] = availableWrenchSet(k.A, lo, hi, ws) == WrenchSetStatus::Ok &&
-                        manipulabilityIndices(ws, forceDimensions(m.motion()), mi) ==
-                            WrenchSetStatus::Ok
-                    ? mi.force
-                    : std::nan("");
+         o[0] = indices(m, k, mi) ? mi.force : nan;
+       }},
+      {"iM", "isotropic moment iM [N m] (thesis 2.3, f_min <= f <= f_max)",
+       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
+         ManipulabilityIndices mi;
+         o[0] = indices(m, k, mi) && forceDimensions(m.motion()) < m.dof() ? mi.moment : nan;
+       }},
+      {"iI", "force-moment coupling iI (thesis 2.3, f_min <= f <= f_max)",
+       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
+         ManipulabilityIndices mi;
+         o[0] = indices(m, k, mi) ? mi.coupling : nan;
        }},
       {"stiffness", "stiffness ratio lambda_min/lambda_max of K (Ennaiem 12)",
        [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
@@ -221,46 +255,107 @@ std::vector<IndexFunction> workspaceIndices() {
   };
 }
 
-int cmdWorkspace(const std::string& robot, const std::string& index, const std::string& rect,
-                 const std::string& circle, int points, const std::string& baseText, bool mmDeg,
-                 const std::string& out, bool asJson) {
-  const RobotModel r = loadRobot(robot);
-  const auto all = workspaceIndices();
+/// Options of `cablekit workspace` besides the robot ones.
+struct WorkspaceArgs {
+  std::string index = "closure", rect, circle, base, out, sweep, reduce = "worst", wrench, box;
+  int points = 101;
+  double f_min = std::nan(""), f_max = std::nan(""), above = std::nan("");
+};
+
+/// Reads a wrench option (empty: zero).
+Wrench readWrench(const RobotModel& r, const std::string& text, const std::string& option) {
+  Wrench w = Wrench::Zero(r.dof());
+  if (text.empty()) return w;
+  const auto v = parseList(text, option);
+  if (static_cast<int>(v.size()) != r.dof())
+    throw Error(fmt::format("{}: robot '{}' needs {} wrench components, got {}", option, r.name(),
+                            r.dof(), v.size()));
+  for (int k = 0; k < r.dof(); ++k) w[k] = v[static_cast<size_t>(k)];
+  return w;
+}
+
+/// Reads --sweep NAME,lo,hi,n (angles in deg, lengths in m or mm with --mm-deg).
+Sweep readSweep(const RobotModel& r, const std::string& text, bool mmDeg,
+                const std::string& reduce) {
+  Sweep s;
+  if (reduce == "worst")
+    s.reduction = SweepReduction::Worst;
+  else if (reduce == "best")
+    s.reduction = SweepReduction::Best;
+  else if (reduce == "mean")
+    s.reduction = SweepReduction::Mean;
+  else
+    throw Error("--reduce: expected worst, best or mean, got '" + reduce + "'");
+  if (text.empty()) return s;
+  const auto comma = text.find(',');
+  const std::string name = text.substr(0, comma);
+  const auto names = poseCoordinateNames(r.motion());
+  const auto it = std::find(names.begin(), names.end(), name);
+  if (it == names.end())
+    throw Error(fmt::format("--sweep: '{}' is not a pose coordinate of '{}' ({})", name, r.name(),
+                            fmt::join(names, ", ")));
+  const int axis = static_cast<int>(it - names.begin());
+  const auto v = comma == std::string::npos ? std::vector<double>{}
+                                            : parseList(text.substr(comma + 1), "--sweep");
+  if (v.size() != 3 || v[2] < 1 || v[2] != std::floor(v[2]))
+    throw Error(
+        fmt::format("--sweep: expected {},lo,hi,samples (samples a whole number >= 1)", name));
+  const bool rot = axis >= translationDof(r.motion());
+  const double unit = rot ? kDeg : (mmDeg ? 1e-3 : 1.0);
+  s.axes = {axis, -1, -1};
+  s.lo = {v[0] * unit, 0, 0};
+  s.hi = {v[1] * unit, 0, 0};
+  s.points = {static_cast<int>(v[2]), 1, 1};
+  return s;
+}
+
+int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
+  const RobotModel r = loadRobot(ra.robot);
+  auto [lo, hi] = tensionLimits(r);
+  if (std::isfinite(a.f_min)) lo.setConstant(a.f_min);
+  if (std::isfinite(a.f_max)) hi.setConstant(a.f_max);
+  IndexSettings is{lo, hi, readWrench(r, a.wrench, "--wrench"), readWrench(r, a.box, "--box")};
+  for (int i = 0; i < r.numCables(); ++i)
+    if (!(lo[i] <= hi[i]))
+      throw Error(fmt::format("--f-min/--f-max: cable '{}' would have f_min {} > f_max {}",
+                              r.cable(i).name, lo[i], hi[i]));
+  const auto all = workspaceIndices(is);
   const IndexFunction* fn = nullptr;
   std::vector<std::string> known;
   for (const auto& f : all) {
     known.push_back(f.name);
-    if (index == f.name) fn = &f;
+    if (a.index == f.name) fn = &f;
   }
   if (!fn)
     throw Error(
-        fmt::format("--index: unknown index '{}'; available: {}", index, fmt::join(known, ", ")));
-  if (points < 2 || points > 2001)
-    throw Error(fmt::format("--points: {} is outside [2, 2001]", points));
+        fmt::format("--index: unknown index '{}'; available: {}", a.index, fmt::join(known, ", ")));
+  if (a.points < 2 || a.points > 2001)
+    throw Error(fmt::format("--points: {} is outside [2, 2001]", a.points));
   GridSpec g;
-  g.points = {points, points, 1};
-  if (!baseText.empty()) g.base = readPose(r, baseText, mmDeg, "--base");
-  const double f = mmDeg ? 1e-3 : 1.0;
-  if (!circle.empty()) {
-    const auto v = parseList(circle, "--circle");
+  g.points = {a.points, a.points, 1};
+  if (!a.base.empty()) g.base = readPose(r, a.base, ra.mm_deg, "--base");
+  g.sweep = readSweep(r, a.sweep, ra.mm_deg, a.reduce);
+  const double f = ra.mm_deg ? 1e-3 : 1.0;
+  if (!a.circle.empty()) {
+    const auto v = parseList(a.circle, "--circle");
     if (v.size() != 3) throw Error("--circle: expected cx,cy,radius");
     g.shape = RegionShape::Circle;
     g.centre = {v[0] * f, v[1] * f};
     g.radius = v[2] * f;
   } else {
     std::vector<double> v;
-    if (rect.empty()) {
+    if (a.rect.empty()) {
       v = {r.workspaceMin()[0], r.workspaceMax()[0], r.workspaceMin()[1], r.workspaceMax()[1]};
     } else {
-      v = parseList(rect, "--rect");
+      v = parseList(a.rect, "--rect");
       if (v.size() != 4) throw Error("--rect: expected xmin,xmax,ymin,ymax");
-      for (double& a : v) a *= f;
+      for (double& x : v) x *= f;
     }
     g.lo = {v[0], v[2], 0};
     g.hi = {v[1], v[3], 0};
   }
   if (const std::string e = g.validate(r); !e.empty()) throw Error("workspace: " + e);
-  const bool tty = !asJson && isatty(fileno(stderr));
+  const bool tty = !ra.json && isatty(fileno(stderr));
   GridOptions opts;
   if (tty) opts.progress = [](double d) { std::fprintf(stderr, "\rworkspace: %3.0f %%", 100 * d); };
   const GridResult res = evaluateGrid(r, g, {fn->name}, fn->f, opts);
@@ -272,33 +367,50 @@ int cmdWorkspace(const std::string& robot, const std::string& index, const std::
             {"index", fn->name},
             {"points", inside},
             {"defined", st.count},
-            {"statistics", {{"max", st.max}, {"min", st.min}, {"mean", st.mean}, {"sd", st.sd}}}};
-  if (!out.empty()) {
+            {"statistics", {{"max", st.max}, {"min", st.min}, {"mean", st.mean}, {"sd", st.sd}}},
+            {"area_defined", regionMeasure(res, 0, -std::numeric_limits<double>::infinity())}};
+  if (!a.sweep.empty()) j["sweep"] = {{"spec", a.sweep}, {"reduction", a.reduce}};
+  if (std::isfinite(a.above))
+    j["area_above"] = {{"threshold", a.above}, {"area", regionMeasure(res, 0, a.above)}};
+  if (!a.out.empty()) {
     {
-      std::ofstream csv(out + ".csv");
-      if (!csv) throw Error("--out: cannot write " + out + ".csv");
+      std::ofstream csv(a.out + ".csv");
+      if (!csv) throw Error("--out: cannot write " + a.out + ".csv");
       writeCsv(r, res, csv);
     }
     MapOptions mo;
     mo.title = fmt::format("{}: {}", r.name(), fn->label);
+    if (!a.sweep.empty()) mo.title += fmt::format(" ({} over {})", a.reduce, a.sweep);
     mo.label = fn->label;
     if (g.shape == RegionShape::Circle)
       mo.reference_radius = g.radius, mo.reference_centre = g.centre;
-    contourMap(r, res, 0, out, mo);
-    j["files"] = {out + ".csv", out + ".png", out + ".svg"};
+    if (std::isfinite(a.above)) {  // the usual levels on a round step, and the threshold's
+      const double span = st.max - st.min, raw = span > 0 ? span / 8 : 1;
+      const double mag = std::pow(10.0, std::floor(std::log10(raw))), q = raw / mag;
+      const double step = mag * (q < 1.5 ? 1 : q < 3.5 ? 2 : q < 7.5 ? 5 : 10);
+      for (double v = std::ceil(st.min / step) * step; v <= st.max; v += step)
+        if (std::abs(v - a.above) > 0.25 * step) mo.levels.push_back(v);
+      mo.levels.push_back(a.above);
+    }
+    contourMap(r, res, 0, a.out, mo);
+    j["files"] = {a.out + ".csv", a.out + ".png", a.out + ".svg"};
   }
-  if (asJson) {
+  if (ra.json) {
     printJson(j);
     return 0;
   }
   fmt::print("robot {}: {} over {} grid points ({} defined)\n", r.name(), fn->label, inside,
              st.count);
+  if (!a.sweep.empty()) fmt::print("sweep {}: {} value over the swept poses\n", a.sweep, a.reduce);
   fmt::print("max {}  min {}  mean {}  sd {}\n", num(st.max), num(st.min), num(st.mean),
              num(st.sd));
-  if (!out.empty()) fmt::print("wrote {0}.csv, {0}.png, {0}.svg\n", out);
+  fmt::print("area where defined: {} m^2\n", num(j["area_defined"].get<double>()));
+  if (std::isfinite(a.above))
+    fmt::print("area where {} >= {}: {} m^2\n", fn->name, num(a.above),
+               num(j["area_above"]["area"].get<double>()));
+  if (!a.out.empty()) fmt::print("wrote {0}.csv, {0}.png, {0}.svg\n", a.out);
   return 0;
 }
-
 }  // namespace
 
 }  // namespace cablekit::cli
@@ -306,37 +418,58 @@ int cmdWorkspace(const std::string& robot, const std::string& index, const std::
 namespace cablekit::cli {
 
 void addWorkspaceCommands(CLI::App& app, int& rc) {
-  struct Args : RobotArgs {
-    std::string index = "closure", rect, circle, base, out;
-    int points = 101;
-    std::vector<std::string> compared;
-    int compare_points = 500;
-  };
-  auto a = std::make_shared<Args>();
-  auto* workspace =
-      app.add_subcommand("workspace", "evaluate an index over a grid of poses, with maps");
-  addRobotArgs(workspace, *a);
-  workspace->add_option(
-      "--index", a->index,
-      "closure, condition, dexterity, inertial, power, iF or stiffness (default closure)");
+  auto ra = std::make_shared<RobotArgs>();
+  auto a = std::make_shared<WorkspaceArgs>();
+  auto* workspace = app.add_subcommand(
+      "workspace", "evaluate an index or condition over a grid of poses, with maps");
+  addRobotArgs(workspace, *ra);
+  workspace->add_option("--index", a->index,
+                        "closure, feasible, tension, capacity, angle, condition, dexterity, "
+                        "inertial, power, iF, iM, iI or stiffness (default closure)");
   workspace->add_option("--rect", a->rect,
                         "xmin,xmax,ymin,ymax (default: the robot's workspace box)");
   workspace->add_option("--circle", a->circle, "cx,cy,radius instead of a rectangle");
   workspace->add_option("--points", a->points, "samples per axis (default 101)");
   workspace->add_option("--base", a->base, "values of the other pose coordinates (default: home)");
+  workspace->add_option("--sweep", a->sweep,
+                        "NAME,lo,hi,samples: sweep a pose coordinate at every point (angles in "
+                        "deg), e.g. theta,-30,30,13");
+  workspace->add_option("--reduce", a->reduce,
+                        "worst (every swept pose), best (some swept pose) or mean; default worst");
+  workspace->add_option("--f-min", a->f_min,
+                        "lower tension bound of every cable (N; default: the model's)");
+  workspace->add_option("--f-max", a->f_max,
+                        "upper tension bound of every cable (N; default: the model's)");
+  workspace->add_option("--wrench", a->wrench,
+                        "wrench the cables exert for feasible, tension and capacity (default 0)");
+  workspace->add_option("--box", a->box, "half-widths of the required wrench box for capacity");
+  workspace->add_option("--area-above", a->above,
+                        "report the area where the index >= this value and draw that contour");
   workspace->add_option("--out", a->out, "write OUT.csv, OUT.png and OUT.svg");
-  workspace->callback([a, &rc] {
-    rc = cmdWorkspace(a->robot, a->index, a->rect, a->circle, a->points, a->base, a->mm_deg, a->out,
-                      a->json);
-  });
+  workspace->callback([ra, a, &rc] { rc = cmdWorkspace(*ra, *a); });
+  struct CompareArgs {
+    std::vector<std::string> robots;
+    bool json = false;
+    int points = 500, map_points = 201;
+    std::string maps, orientations;
+  };
+  auto c = std::make_shared<CompareArgs>();
   auto* compare =
       app.add_subcommand("compare", "the indices of thesis 2.5 (Table 2.1) for planar robots");
-  compare->add_option("ROBOTS", a->compared, "robots to compare (built-in names or .yaml paths)")
+  compare->add_option("ROBOTS", c->robots, "robots to compare (built-in names or .yaml paths)")
       ->required();
-  compare->add_flag("--json", a->json, "print one JSON document");
-  compare->add_option("--points", a->compare_points,
+  compare->add_flag("--json", c->json, "print one JSON document");
+  compare->add_option("--points", c->points,
                       "grid points per side of the layout's square (default 500)");
-  compare->callback([a, &rc] { rc = cmdCompare(a->compared, a->compare_points, a->json); });
+  compare->add_option("--maps", c->maps,
+                      "write the maps of Figs 2.6-2.11 (PNG, SVG, CSV) into this folder");
+  compare->add_option("--orientations", c->orientations,
+                      "theta_e of the maps in deg (default -30,0,30)");
+  compare->add_option("--map-points", c->map_points,
+                      "grid points per side of the maps (default 201)");
+  compare->callback([c, &rc] {
+    rc = cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points);
+  });
 }
 
 }  // namespace cablekit::cli

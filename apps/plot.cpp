@@ -69,7 +69,9 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     << "set cblabel " << quoted(o.label) << " noenhanced\n"
     << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
        "'#a50026')\n"
-    << "set contour base\nset cntrparam levels auto " << o.contours
+    << "set contour base\nset cntrparam levels "
+    << (o.levels.empty() ? fmt::format("auto {}", o.contours)
+                         : fmt::format("discrete {}", fmt::join(o.levels, ",")))
     << "\nset cntrlabel onecolor font ',8' start 5 interval 40\n"
     << "unset surface\nset view map\n"
     << "set table " << quoted(stem + ".contours.dat") << "\nsplot " << quoted(dat)
@@ -79,6 +81,10 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     s << "set object 1 circle at " << o.reference_centre[0] * 1e3 << ","
       << o.reference_centre[1] * 1e3 << " size " << o.reference_radius * 1e3
       << " front fs empty border lc rgb 'black' dt 2 lw 1.5\n";
+  if (o.rectangle[0] < o.rectangle[1])
+    s << "set object 2 rectangle from " << o.rectangle[0] * 1e3 << "," << o.rectangle[2] * 1e3
+      << " to " << o.rectangle[1] * 1e3 << "," << o.rectangle[3] * 1e3
+      << " front fs empty border lc rgb 'black' dt 3 lw 1.2\n";
   s << "set xrange [" << g.coordinate(0, 0) * 1e3 << ":" << g.coordinate(0, g.points[0] - 1) * 1e3
     << "]\n"
     << "set yrange [" << g.coordinate(1, 0) * 1e3 << ":" << g.coordinate(1, g.points[1] - 1) * 1e3

@@ -16,6 +16,9 @@ struct MapOptions {
   double reference_radius =
       0;  ///< Reference circle to draw (m, 0: none), centred on `reference_centre`.
   std::array<double, 2> reference_centre{0, 0};
+  std::vector<double> levels;  ///< Explicit contour levels (overrides `contours`).
+  std::array<double, 4> rectangle{0, 0, 0,
+                                  0};  ///< Dashed box xmin,xmax,ymin,ymax (m; none if empty).
 };
 
 /// Writes `stem`.png and `stem`.svg: channel c of a 2-D grid as colour with labelled contour lines,

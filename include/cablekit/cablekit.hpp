@@ -13,5 +13,6 @@
 #include "cablekit/statics/tension_distribution.hpp"
 #include "cablekit/statics/wrench_closure.hpp"
 #include "cablekit/statics/wrench_set.hpp"
+#include "cablekit/workspace/comparison.hpp"
 #include "cablekit/workspace/grid.hpp"
 #include "cablekit/types.hpp"

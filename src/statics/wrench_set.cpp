@@ -244,12 +244,15 @@ WrenchSetStatus manipulabilityIndices(const WrenchSetWorkspace& ws, int force_di
   int lines = 0;
   double iF = std::numeric_limits<double>::infinity();
   double iM = std::numeric_limits<double>::infinity();
+  // The origin counts as inside only by more than round-off of W's size: on the boundary iF and
+  // iM are rounding noise and their ratio in iI would be meaningless.
+  const double tol = 1e-12 * ws.offset.head(ws.facets).cwiseAbs().maxCoeff();
   bool origin_inside = true;
   for (int k = 0; k < ws.facets; ++k) {
     double cf, cm;
     splitNorms(ws, k, force_dimensions, cf, cm);
     const double d = ws.offset[k];
-    if (d < 0) origin_inside = false;
+    if (d <= tol) origin_inside = false;
     if (cm > kZeroPart) iM = std::min(iM, d / cm);
     if (cf > kZeroPart) {
       alpha[lines] = d / cf;

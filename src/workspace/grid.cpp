@@ -8,11 +8,29 @@
 #include <limits>
 #include <ostream>
 #include <thread>
+#include <vector>
 
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/blocks.hpp"
 
 namespace cablekit {
+
+int Sweep::dimensions() const {
+  int d = 0;
+  while (d < 3 && axes[static_cast<size_t>(d)] >= 0) ++d;
+  return d;
+}
+
+int Sweep::size() const {
+  int n = 1;
+  for (int d = 0; d < dimensions(); ++d) n *= points[static_cast<size_t>(d)];
+  return n;
+}
+
+double Sweep::coordinate(int d, int i) const {
+  const size_t u = static_cast<size_t>(d);
+  return points[u] > 1 ? lo[u] + (hi[u] - lo[u]) * i / (points[u] - 1) : lo[u];
+}
 
 std::string GridSpec::validate(const RobotModel& model) const {
   const int d = dimensions();
@@ -46,6 +64,27 @@ std::string GridSpec::validate(const RobotModel& model) const {
   }
   if (static_cast<double>(points[0]) * points[1] * (d == 3 ? points[2] : 1) > 5e7)
     return "grid too large (more than 5e7 points)";
+  const int sd = sweep.dimensions();
+  for (int k = sd; k < 3; ++k)
+    if (sweep.axes[static_cast<size_t>(k)] >= 0)
+      return "sweep axes in use must come first (the unused ones are -1)";
+  for (int k = 0; k < sd; ++k) {
+    const size_t u = static_cast<size_t>(k);
+    if (sweep.axes[u] >= model.dof())
+      return fmt::format("sweep axis {} = {} is not a pose coordinate of '{}' (0..{})", k,
+                         sweep.axes[u], model.name(), model.dof() - 1);
+    for (int j = 0; j < d; ++j)
+      if (axes[static_cast<size_t>(j)] == sweep.axes[u])
+        return fmt::format("sweep axis {} = {} is also a grid axis", k, sweep.axes[u]);
+    for (int j = 0; j < k; ++j)
+      if (sweep.axes[static_cast<size_t>(j)] == sweep.axes[u]) return "sweep axes must differ";
+    if (sweep.points[u] < 1) return fmt::format("sweep points[{}] must be >= 1", k);
+    if (!std::isfinite(sweep.lo[u]) || !std::isfinite(sweep.hi[u]) || sweep.lo[u] > sweep.hi[u])
+      return fmt::format("sweep range {}: need finite lo <= hi, got [{}, {}]", k, sweep.lo[u],
+                         sweep.hi[u]);
+  }
+  if (static_cast<double>(size()) * sweep.size() > 2e8)
+    return "grid and sweep too large (more than 2e8 poses)";
   return {};
 }
 
@@ -93,19 +132,59 @@ GridResult evaluateGrid(const RobotModel& model, const GridSpec& spec,
       options.threads > 0 ? options.threads : static_cast<int>(std::thread::hardware_concurrency());
   threads = std::clamp(threads, 1, 64);
   std::atomic<int> next{0}, done{0};
-  constexpr int kChunk = 256;
+  const int sweeps = spec.sweep.size(), sd = spec.sweep.dimensions();
+  const size_t channels = names.size();
+  const int chunk = std::max(1, 256 / sweeps);
   auto work = [&](bool reporter) {
     KinematicsData kin(model);
+    std::vector<double> sample(channels), acc(channels);
+    std::vector<int> defined(channels);
     for (;;) {
-      const int start = next.fetch_add(kChunk);
+      const int start = next.fetch_add(chunk);
       if (start >= n) break;
-      const int end = std::min(n, start + kChunk);
+      const int end = std::min(n, start + chunk);
       for (int i = start; i < end; ++i) {
         if (!spec.inside(i)) continue;
-        const Pose x = spec.pose(model, i);
-        const BlockVector s = spec.track_blocks ? trackingBlocks(model, x) : model.homeBlocks();
-        if (inverseKinematics(model, x, s, kin) != KinematicsStatus::Ok) continue;
-        f(model, x, kin, r.values.data() + static_cast<size_t>(i) * names.size());
+        double* out = r.values.data() + static_cast<size_t>(i) * channels;
+        Pose x = spec.pose(model, i);
+        if (sd == 0) {
+          const BlockVector s = spec.track_blocks ? trackingBlocks(model, x) : model.homeBlocks();
+          if (inverseKinematics(model, x, s, kin) == KinematicsStatus::Ok) f(model, x, kin, out);
+          continue;
+        }
+        const SweepReduction red = spec.sweep.reduction;
+        std::fill(acc.begin(), acc.end(),
+                  red == SweepReduction::Worst  ? std::numeric_limits<double>::infinity()
+                  : red == SweepReduction::Best ? -std::numeric_limits<double>::infinity()
+                                                : 0.0);
+        std::fill(defined.begin(), defined.end(), 0);
+        for (int k = 0; k < sweeps; ++k) {
+          int rest = k;
+          for (int d = 0; d < sd; ++d) {
+            const int m = spec.sweep.points[static_cast<size_t>(d)];
+            x[spec.sweep.axes[static_cast<size_t>(d)]] = spec.sweep.coordinate(d, rest % m);
+            rest /= m;
+          }
+          std::fill(sample.begin(), sample.end(), std::numeric_limits<double>::quiet_NaN());
+          const BlockVector s = spec.track_blocks ? trackingBlocks(model, x) : model.homeBlocks();
+          if (inverseKinematics(model, x, s, kin) == KinematicsStatus::Ok)
+            f(model, x, kin, sample.data());
+          for (size_t c = 0; c < channels; ++c) {
+            if (!std::isfinite(sample[c])) continue;
+            ++defined[c];
+            if (red == SweepReduction::Worst)
+              acc[c] = std::min(acc[c], sample[c]);
+            else if (red == SweepReduction::Best)
+              acc[c] = std::max(acc[c], sample[c]);
+            else
+              acc[c] += sample[c];
+          }
+        }
+        for (size_t c = 0; c < channels; ++c) {
+          const bool all = defined[c] == sweeps;
+          if (red == SweepReduction::Best ? defined[c] > 0 : all)
+            out[c] = red == SweepReduction::Mean ? acc[c] / sweeps : acc[c];
+        }
       }
       const int d = done.fetch_add(end - start) + (end - start);
       if (reporter && options.progress) options.progress(static_cast<double>(d) / n);
@@ -150,6 +229,32 @@ RegionStatistics statistics(const GridResult& r, int c, std::array<double, 2> ce
     if (selected(i)) ss += (r.at(i, c) - s.mean) * (r.at(i, c) - s.mean);
   s.sd = s.count > 1 ? std::sqrt(ss / (s.count - 1)) : 0.0;
   return s;
+}
+
+double regionMeasure(const GridResult& r, int c, double threshold) {
+  if (c < 0 || c >= r.channels)
+    throw Error(fmt::format("region measure: channel {} out of range (0..{})", c, r.channels - 1));
+  const GridSpec& g = r.spec;
+  const int d = g.dimensions();
+  std::array<double, 3> step{1, 1, 1};
+  for (int k = 0; k < d; ++k)
+    step[static_cast<size_t>(k)] =
+        (g.coordinate(k, g.points[static_cast<size_t>(k)] - 1) - g.coordinate(k, 0)) /
+        (g.points[static_cast<size_t>(k)] - 1);
+  double total = 0;
+  for (int i = 0; i < g.size(); ++i) {
+    const double v = r.at(i, c);
+    if (!std::isfinite(v) || v < threshold) continue;
+    double w = 1;  // trapezoidal weight: half a step at each end of every axis
+    int rest = i;
+    for (int k = 0; k < d; ++k) {
+      const int m = g.points[static_cast<size_t>(k)], j = rest % m;
+      rest /= m;
+      w *= (j == 0 || j == m - 1 ? 0.5 : 1.0) * step[static_cast<size_t>(k)];
+    }
+    total += w;
+  }
+  return total;
 }
 
 void writeCsv(const RobotModel& model, const GridResult& r, std::ostream& out) {

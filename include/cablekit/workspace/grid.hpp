@@ -18,6 +18,29 @@ enum class RegionShape {
   Circle,     ///< Two coordinates within `radius` of `centre` (sampled on the bounding square).
 };
 
+/// How the values of an orientation sweep reduce to one value per grid point.
+enum class SweepReduction {
+  Worst,  ///< Minimum; NaN if any sample is undefined: the value every swept pose attains (the
+          ///< total-orientation workspace of a condition).
+  Best,   ///< Maximum over the defined samples; NaN only if none is (some swept pose attains it).
+  Mean,   ///< Mean; NaN if any sample is undefined.
+};
+
+/// Pose coordinates swept at every grid point (usually the orientation, e.g. theta over
+/// [-30, 30] deg); the swept values replace the base pose's and the channel values are reduced.
+struct Sweep {
+  std::array<int, 3> axes{-1, -1, -1};  ///< Swept pose coordinates (-1: unused).
+  std::array<double, 3> lo{}, hi{};     ///< Range of each swept coordinate, ends included.
+  std::array<int, 3> points{1, 1, 1};   ///< Samples of each (1: lo only).
+  SweepReduction reduction = SweepReduction::Worst;
+  /// Number of swept coordinates in use (the leading entries of axes that are >= 0).
+  int dimensions() const;
+  /// Number of swept poses per grid point (1 without a sweep).
+  int size() const;
+  /// Value of swept coordinate d at sample i.
+  double coordinate(int d, int i) const;
+};
+
 /// A grid of poses: two or three pose coordinates vary, the others keep their `base` values.
 struct GridSpec {
   RegionShape shape = RegionShape::Rectangle;
@@ -29,6 +52,7 @@ struct GridSpec {
   std::array<int, 3> points{101, 101,
                             1};  ///< Samples per varying coordinate, ends included (>= 2).
   bool track_blocks = true;      ///< Place moving blocks by trackingBlocks (else at home).
+  Sweep sweep;                   ///< Coordinates swept at every grid point (none by default).
 
   /// Empty when valid for the robot, otherwise what is wrong.
   std::string validate(const RobotModel& model) const;
@@ -67,7 +91,8 @@ struct GridResult {
 };
 
 /// Evaluates f on every grid point inside the region, on several threads (one KinematicsData
-/// each). Throws cablekit::Error when the spec is invalid.
+/// each); with a sweep, at every swept pose of each point, reduced per channel. Throws
+/// cablekit::Error when the spec is invalid.
 GridResult evaluateGrid(const RobotModel& model, const GridSpec& spec,
                         const std::vector<std::string>& names, const PoseFunction& f,
                         const GridOptions& options = {});
@@ -82,6 +107,10 @@ struct RegionStatistics {
 /// disc (centre, radius) in the first two varying coordinates (radius <= 0: the whole grid).
 RegionStatistics statistics(const GridResult& r, int c = 0, std::array<double, 2> centre = {0, 0},
                             double radius = 0.0);
+
+/// Area (or volume for boxes) of the grid's region where channel c is finite and >= threshold,
+/// by the trapezoidal rule on the grid (exact for the whole rectangle; circles: cells inside).
+double regionMeasure(const GridResult& r, int c, double threshold);
 
 /// Writes the grid as CSV: one row per point inside the region, the varying coordinates then the
 /// channels (SI units; empty cells for NaN).
