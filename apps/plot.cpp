@@ -106,3 +106,68 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
 }
 
 }  // namespace cablekit::cli
+
+namespace cablekit::cli {
+
+void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
+              const LinePlotOptions& o) {
+  if (series.empty()) throw Error("line plot: no series to draw");
+  for (const LineSeries& l : series)
+    if (l.x.size() != l.y.size() || l.x.empty())
+      throw Error(fmt::format("line plot: series '{}' has {} abscissae and {} ordinates", l.title,
+                              l.x.size(), l.y.size()));
+  const std::string dat = stem + ".dat", gp = stem + ".gp";
+  {
+    // One block per series, separated by two blank lines (gnuplot's "index").
+    std::ofstream out(dat);
+    if (!out) throw Error("line plot: cannot write " + dat);
+    for (const LineSeries& l : series) {
+      out << "# " << l.title << '\n';
+      for (size_t i = 0; i < l.x.size(); ++i)
+        out << fmt::format("{:.9g} ", l.x[i])
+            << (std::isfinite(l.y[i]) ? fmt::format("{:.9g}", l.y[i]) : std::string("NaN")) << '\n';
+      out << "\n\n";
+    }
+  }
+  std::ofstream s(gp);
+  s << "set key " << o.key << " box opaque\nset grid lc rgb '#bbbbbb' lw 0.5\n"
+    << "set xlabel " << quoted(o.xlabel) << " noenhanced\n"
+    << "set ylabel " << quoted(o.ylabel) << " noenhanced\n"
+    << "set title " << quoted(o.title) << " noenhanced\n";
+  if (o.xrange[0] != o.xrange[1]) s << "set xrange [" << o.xrange[0] << ":" << o.xrange[1] << "]\n";
+  if (o.yrange[0] != o.yrange[1]) s << "set yrange [" << o.yrange[0] << ":" << o.yrange[1] << "]\n";
+  const std::array<const char*, 6> colours{"#1f4e9c", "#c0392b", "#2e8b57",
+                                           "#8e44ad", "#d35400", "#555555"};
+  s << "plot ";
+  for (size_t i = 0; i < series.size(); ++i) {
+    const LineSeries& l = series[i];
+    const char* c = colours[i % colours.size()];
+    std::string style;
+    if (l.style == "points")
+      style = fmt::format("with points pt 6 ps 2.5 lw 2 lc rgb '{}'", c);
+    else if (l.style == "asterisk")
+      style = fmt::format("with points pt 3 ps 2.5 lw 2 lc rgb '{}'", c);
+    else if (l.style == "dashed")
+      style = fmt::format("with lines dt 2 lw 2 lc rgb '{}'", c);
+    else
+      style = fmt::format("with lines lw 2 lc rgb '{}'", c);
+    s << (i ? ", " : "") << quoted(dat) << " index " << i << " using 1:2 " << style << " title "
+      << quoted(l.title) << " noenhanced";
+  }
+  s << "\n";
+  s.close();
+  const std::string cmd = fmt::format(
+      "gnuplot -e {} {} && gnuplot -e {} {}",
+      quoted("set terminal pngcairo size 900,650 font 'Sans,11'; set output '" + stem + ".png'"),
+      quoted(gp),
+      quoted("set terminal svg size 900,650 font 'Sans,11'; set output '" + stem + ".svg'"),
+      quoted(gp));
+  const int rc = std::system((cmd + " 2>" + quoted(stem + ".gnuplot.log")).c_str());
+  if (rc != 0)
+    throw Error(fmt::format(
+        "line plot: gnuplot failed (exit {}); see {}.gnuplot.log (is gnuplot installed? "
+        "scripts/install-deps.sh installs it)",
+        rc, stem));
+}
+
+}  // namespace cablekit::cli

@@ -26,3 +26,32 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
                 const MapOptions& options);
 
 }  // namespace cablekit::cli
+
+namespace cablekit::cli {
+
+/// One curve of a line plot.
+struct LineSeries {
+  std::string title;      ///< Legend entry.
+  std::vector<double> x;  ///< Abscissae.
+  std::vector<double> y;  ///< Ordinates, one per abscissa.
+  /// gnuplot style: "lines", "dashed" (dashed lines), "points" (open circles) or "asterisk".
+  std::string style = "lines";
+};
+
+/// Titles, labels and ranges of a line plot.
+struct LinePlotOptions {
+  std::string title;
+  std::string xlabel;
+  std::string ylabel;
+  std::array<double, 2> xrange{0, 0};  ///< Equal ends: automatic.
+  std::array<double, 2> yrange{0, 0};  ///< Equal ends: automatic.
+  std::string key = "top right";       ///< Legend position (gnuplot "set key" words).
+};
+
+/// Writes `stem`.png and `stem`.svg: the series as lines or markers with a legend, drawn by
+/// gnuplot. Also writes `stem`.dat (one block per series) and `stem`.gp next to them. Throws
+/// cablekit::Error when a series is malformed or gnuplot fails.
+void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
+              const LinePlotOptions& options);
+
+}  // namespace cablekit::cli
