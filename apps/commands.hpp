@@ -14,5 +14,7 @@ void addKinematicsCommands(CLI::App& app, int& rc);
 void addStaticsCommands(CLI::App& app, int& rc);
 /// workspace, compare (cmd_workspace.cpp).
 void addWorkspaceCommands(CLI::App& app, int& rc);
+/// design adaptive (cmd_design.cpp).
+void addDesignCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli
