@@ -1,6 +1,7 @@
 // Umbrella header: the whole public API of cablekit.
 #pragma once
 
+#include "cablekit/design/adaptive.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/indices/indices.hpp"
 #include "cablekit/indices/power.hpp"
@@ -13,6 +14,6 @@
 #include "cablekit/statics/tension_distribution.hpp"
 #include "cablekit/statics/wrench_closure.hpp"
 #include "cablekit/statics/wrench_set.hpp"
+#include "cablekit/types.hpp"
 #include "cablekit/workspace/comparison.hpp"
 #include "cablekit/workspace/grid.hpp"
-#include "cablekit/types.hpp"
