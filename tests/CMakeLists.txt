@@ -2,12 +2,21 @@ find_package(GTest REQUIRED)
 find_package(rapidcheck REQUIRED)
 find_package(nlohmann_json REQUIRED)
 find_package(fmt REQUIRED)
+# GLPK (Debian libglpk-dev, which ships no pkg-config file) is a reference solver of the tests only.
+find_path(GLPK_INCLUDE_DIR glpk.h)
+find_library(GLPK_LIBRARY glpk)
+if(NOT GLPK_INCLUDE_DIR OR NOT GLPK_LIBRARY)
+  message(FATAL_ERROR "GLPK not found (glpk.h: ${GLPK_INCLUDE_DIR}, libglpk: ${GLPK_LIBRARY}): the "
+                      "tests use it as a reference LP solver. Install libglpk-dev "
+                      "(scripts/install-deps.sh) or set GLPK_INCLUDE_DIR and GLPK_LIBRARY.")
+endif()
 
 # Every tests/test_*.cpp is part of one GoogleTest executable; each TEST becomes a ctest entry.
 file(GLOB CABLEKIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(cablekit_tests ${CABLEKIT_TEST_SOURCES})
 target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit GTest::gtest GTest::gtest_main rapidcheck
-                      nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings)
+                      nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings ${GLPK_LIBRARY})
+target_include_directories(cablekit_tests SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})
 target_compile_definitions(cablekit_tests PRIVATE
   CABLEKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CABLEKIT_ROBOTS_DIR="${CABLEKIT_DATA_DIR}/robots"
