@@ -3,6 +3,7 @@
 
 #include <CLI/CLI.hpp>
 #include <cmath>
+#include <filesystem>
 #include <nlohmann/json.hpp>
 
 #include <unistd.h>
@@ -45,8 +46,15 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
   const auto& keys = planarComparisonNames();
   json out = {{"robots", json::object()}};
   const bool tty = !asJson && isatty(fileno(stderr));
+  if (!mapsDir.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(mapsDir, ec);
+    if (ec) throw Error(fmt::format("--maps: cannot create folder {}: {}", mapsDir, ec.message()));
+  }
+  std::vector<std::string> order;  // the text table follows the command line
   for (const std::string& name : robots) {
     const RobotModel r = loadRobot(name);
+    order.push_back(r.name());
     const PlanarComparisonSetup s = planarComparisonSetup(r);
     const GridResult res = planarComparisonGrid(r, s, points, r.home()[2], true);
     json rj = json::object();
@@ -69,21 +77,28 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     for (const double deg : thetas) {
       if (tty) std::fprintf(stderr, "\rcompare: maps of %s at %+.0f deg   ", r.name().c_str(), deg);
       const GridResult map = planarComparisonGrid(r, s, mapPoints, deg * kDeg, false);
+      const std::string angle = fmt::format("theta{}{}", deg < 0 ? "m" : "p",
+                                            static_cast<int>(std::lround(std::fabs(deg))));
+      {  // one CSV per orientation with the six indices
+        const std::string path = fmt::format("{}/{}_{}.csv", mapsDir, r.name(), angle);
+        std::ofstream csv(path);
+        if (!csv) throw Error("--maps: cannot write " + path);
+        writeCsv(r, map, csv);
+        out["csv"].push_back(path);
+      }
       for (int c = 0; c < 6; ++c) {
         const std::string& k = keys[static_cast<size_t>(c)];
-        const std::string stem =
-            fmt::format("{}/{}_{}_theta{}{}", mapsDir, r.name(), k, deg < 0 ? "m" : "p",
-                        static_cast<int>(std::lround(std::fabs(deg))));
+        const std::string stem = fmt::format("{}/{}_{}_{}", mapsDir, r.name(), k, angle);
         MapOptions mo;
         mo.title = fmt::format("{}: {} at theta_e = {} deg", r.name(), k, num(deg));
         mo.label = comparisonLabel(k);
         mo.reference_radius = s.reference_radius, mo.reference_centre = s.centre;
-        if (k == "P") mo.levels = {1.1, 1.25, 1.5, 2, 3, 4, 6, 8, 10};  // Fig. 2.9: 1 to 10
+        if (k == "P") {  // Fig. 2.9: 1 to 10, larger ratios saturate
+          mo.levels = {1.1, 1.25, 1.5, 2, 3, 4, 6, 8, 10};
+          mo.colour_range = {1, 10};
+        }
         contourMap(r, map, c, stem, mo);
         out["maps"].push_back(stem + ".png");
-        std::ofstream csv(stem + ".csv");
-        if (!csv) throw Error("--maps: cannot write " + stem + ".csv");
-        writeCsv(r, map, csv);
       }
     }
   }
@@ -97,7 +112,8 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
       points, points);
   fmt::print("{:<10} {:<10} {:>31}   {:>27}\n", "robot", "index", "cablekit max / min / mean / sd",
              "thesis Table 2.1");
-  for (const auto& [name, rj] : out["robots"].items()) {
+  for (const std::string& name : order) {
+    const json& rj = out["robots"][name];
     for (const std::string& k : keys) {
       const auto& v = rj[k];
       std::string th = "-";
@@ -112,7 +128,8 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     }
   }
   if (!mapsDir.empty())
-    fmt::print("wrote {} maps (PNG, SVG, CSV) to {}\n", out["maps"].size(), mapsDir);
+    fmt::print("wrote {} maps (PNG and SVG) and {} CSV files to {}\n", out["maps"].size(),
+               out["csv"].size(), mapsDir);
   return 0;
 }
 

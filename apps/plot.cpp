@@ -5,6 +5,7 @@
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
+#include <filesystem>
 #include <fstream>
 
 #include "cablekit/error.hpp"
@@ -20,6 +21,28 @@ std::string quoted(const std::string& s) {
     out += ch;
   }
   return out + "\"";
+}
+
+/// Runs the script gp twice (stem.png, stem.svg at width x height); on success removes the
+/// scratch files (data, script, log), on failure keeps them and names the log.
+void render(const std::string& what, const std::string& gp, const std::string& stem, int width,
+            int height, const std::vector<std::string>& scratch) {
+  const std::string size = fmt::format(" size {},{} font 'Sans,11'; set output '", width, height);
+  const std::string cmd =
+      fmt::format("gnuplot -e {} {} && gnuplot -e {} {}",
+                  quoted("set terminal pngcairo" + size + stem + ".png'"), quoted(gp),
+                  quoted("set terminal svg" + size + stem + ".svg'"), quoted(gp));
+  const std::string log = stem + ".gnuplot.log";
+  const int rc = std::system((cmd + " 2>" + quoted(log)).c_str());
+  if (rc != 0)
+    throw Error(fmt::format(
+        "{}: gnuplot failed (exit {}); see {} (is gnuplot installed? scripts/install-deps.sh "
+        "installs it)",
+        what, rc, log));
+  std::error_code ec;
+  for (const std::string& f : scratch) std::filesystem::remove(f, ec);
+  std::filesystem::remove(gp, ec);
+  std::filesystem::remove(log, ec);
 }
 
 }  // namespace
@@ -69,6 +92,9 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     << "set cblabel " << quoted(o.label) << " noenhanced\n"
     << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
        "'#a50026')\n"
+    << (o.colour_range[0] < o.colour_range[1]
+            ? fmt::format("set cbrange [{}:{}]\n", o.colour_range[0], o.colour_range[1])
+            : std::string())
     << "set contour base\nset cntrparam levels "
     << (o.levels.empty() ? fmt::format("auto {}", o.contours)
                          : fmt::format("discrete {}", fmt::join(o.levels, ",")))
@@ -95,20 +121,8 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     << " using 1:2:3 every 60 with labels font ',7' textcolor rgb 'black', " << quoted(exits)
     << " using 1:2 with points pt 7 ps 1.2 lc rgb 'black', " << quoted(exits)
     << " using 1:2:3 with labels offset 1.2,0.8 font ',8' noenhanced\n";
-  // Both outputs from one script.
   s.close();
-  const std::string cmd = fmt::format(
-      "gnuplot -e {} {} && gnuplot -e {} {}",
-      quoted("set terminal pngcairo size 900,800 font 'Sans,11'; set output '" + stem + ".png'"),
-      quoted(gp),
-      quoted("set terminal svg size 900,800 font 'Sans,11'; set output '" + stem + ".svg'"),
-      quoted(gp));
-  const int rc = std::system((cmd + " 2>" + quoted(stem + ".gnuplot.log")).c_str());
-  if (rc != 0)
-    throw Error(fmt::format(
-        "contour map: gnuplot failed (exit {}); see {}.gnuplot.log (is gnuplot installed? "
-        "scripts/install-deps.sh installs it)",
-        rc, stem));
+  render("contour map", gp, stem, 900, 800, {dat, exits, stem + ".contours.dat"});
 }
 
 }  // namespace cablekit::cli
@@ -162,18 +176,7 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
   }
   s << "\n";
   s.close();
-  const std::string cmd = fmt::format(
-      "gnuplot -e {} {} && gnuplot -e {} {}",
-      quoted("set terminal pngcairo size 900,650 font 'Sans,11'; set output '" + stem + ".png'"),
-      quoted(gp),
-      quoted("set terminal svg size 900,650 font 'Sans,11'; set output '" + stem + ".svg'"),
-      quoted(gp));
-  const int rc = std::system((cmd + " 2>" + quoted(stem + ".gnuplot.log")).c_str());
-  if (rc != 0)
-    throw Error(fmt::format(
-        "line plot: gnuplot failed (exit {}); see {}.gnuplot.log (is gnuplot installed? "
-        "scripts/install-deps.sh installs it)",
-        rc, stem));
+  render("line plot", gp, stem, 900, 650, {dat});
 }
 
 }  // namespace cablekit::cli

@@ -19,12 +19,13 @@ struct MapOptions {
   std::vector<double> levels;  ///< Explicit contour levels (overrides `contours`).
   std::array<double, 4> rectangle{0, 0, 0,
                                   0};  ///< Dashed box xmin,xmax,ymin,ymax (m; none if empty).
+  std::array<double, 2> colour_range{0,
+                                     0};  ///< Colour scale (values beyond saturate; auto if empty).
 };
 
 /// Writes `stem`.png and `stem`.svg: channel c of a 2-D grid as colour with labelled contour lines,
-/// the frame's exit points (blocks at home) and the reference circle, axes in mm. Also writes
-/// `stem`.dat (the matrix) and `stem`.gp (the script) next to them. Throws cablekit::Error when
-/// gnuplot fails or is missing.
+/// the frame's exit points (blocks at home) and the reference circle, axes in mm. Throws
+/// cablekit::Error when gnuplot fails or is missing (its script, data and log are then kept).
 void contourMap(const RobotModel& model, const GridResult& grid, int c, const std::string& stem,
                 const MapOptions& options);
 
@@ -52,8 +53,7 @@ struct LinePlotOptions {
 };
 
 /// Writes `stem`.png and `stem`.svg: the series as lines or markers with a legend, drawn by
-/// gnuplot. Also writes `stem`.dat (one block per series) and `stem`.gp next to them. Throws
-/// cablekit::Error when a series is malformed or gnuplot fails.
+/// gnuplot. Throws cablekit::Error when a series is malformed or gnuplot fails.
 void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
               const LinePlotOptions& options);
 
