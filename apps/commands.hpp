@@ -14,5 +14,7 @@ void addKinematicsCommands(CLI::App& app, int& rc);
 void addStaticsCommands(CLI::App& app, int& rc);
 /// workspace, compare (cmd_workspace.cpp).
 void addWorkspaceCommands(CLI::App& app, int& rc);
+/// exercise list, show, sample (cmd_exercise.cpp).
+void addExerciseCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -15,6 +15,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addKinematicsCommands(app, rc);
   cablekit::cli::addWorkspaceCommands(app, rc);
   cablekit::cli::addStaticsCommands(app, rc);
+  cablekit::cli::addExerciseCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {
