@@ -4,6 +4,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <fstream>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -879,4 +880,27 @@ TEST(Exercises, Cube2ProgrammedExercises) {
     EXPECT_NEAR(st.pose.head(3).norm(), 0.05, 1e-9);
     EXPECT_NEAR(st.pose[0], 0, 1e-15);
   }
+}
+
+TEST(Exercises, DocsYamlExampleLoads) {
+  // The example of docs/exercises.md, "YAML files", works as written: line 2 s + hold 0.5 s,
+  // hold 1 s, arc 1.5 s; (40, 0) mm turned 90 deg about (40, 50) mm ends at (90, 50) mm, inside
+  // the Sophia-3 box.
+  std::ifstream in(std::string(CABLEKIT_TEST_DATA_DIR) + "/../docs/exercises.md");
+  std::stringstream ss;
+  ss << in.rdbuf();
+  const std::string md = ss.str();
+  const size_t h = md.find("## YAML files");
+  ASSERT_NE(h, std::string::npos);
+  const size_t b = md.find("```yaml\n", h), e = md.find("```", b + 8);
+  ASSERT_NE(b, std::string::npos);
+  const Trajectory tr = loadTrajectoryYaml(md.substr(b + 8, e - b - 8), "exercises.md");
+  EXPECT_EQ(tr.info().name, "corner");
+  EXPECT_NEAR(tr.duration(), 5.0, 1e-12);
+  TrajectoryState st;
+  tr.evaluate(tr.endTime(), st);
+  EXPECT_NEAR(st.pose[0], 0.09, 1e-10);
+  EXPECT_NEAR(st.pose[1], 0.05, 1e-10);
+  const ExerciseCheck c = checkExercise(loadRobot("sophia3"), tr);
+  EXPECT_TRUE(c.ok());
 }
