@@ -16,5 +16,7 @@ void addStaticsCommands(CLI::App& app, int& rc);
 void addWorkspaceCommands(CLI::App& app, int& rc);
 /// design adaptive (cmd_design.cpp).
 void addDesignCommands(CLI::App& app, int& rc);
+/// exercise list, show, sample (cmd_exercise.cpp).
+void addExerciseCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -16,6 +16,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addWorkspaceCommands(app, rc);
   cablekit::cli::addStaticsCommands(app, rc);
   cablekit::cli::addDesignCommands(app, rc);
+  cablekit::cli::addExerciseCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {
