@@ -1,0 +1,123 @@
+// Forward simulation of a cable robot: rigid platform (platform.hpp), unilateral elastic cables,
+// winches with inertia and friction, motors with torque and speed limits, fixed-step
+// semi-implicit Euler integration (default 10 kHz). Equations: docs/dynamics.md.
+// step() is real-time: noexcept, allocation-free, returns a status and on failure leaves the
+// state as it was.
+#pragma once
+
+#include <limits>
+#include <string>
+#include <vector>
+
+#include "cablekit/dynamics/platform.hpp"
+#include "cablekit/kinematics/inverse.hpp"
+#include "cablekit/model/robot_model.hpp"
+#include "cablekit/types.hpp"
+
+namespace cablekit {
+
+/// Settings of a Simulator; the same for every cable. Defaults are the ones listed here.
+struct SimulatorOptions {
+  double time_step = 1e-4;  ///< Physics step h (s): 10 kHz.
+  /// EA (N) for cables the model calls inextensible (no EA, no spring): 2e4 N, a stiff cable
+  /// (the stiffest cable and lightest drum set omega h, which should stay well below 1).
+  double rigid_cable_ea = 2e4;
+  /// Stiffness-proportional cable damping (s): axial damping coefficient = this times k_i.
+  double cable_damping_time = 0.0;
+  double viscous_friction = 0.0;  ///< Viscous winch friction at the drum (N m s/rad).
+  double coulomb_friction = 0.0;  ///< Coulomb winch friction at the drum (N m).
+  /// Drum speed (rad/s) over which Coulomb friction rises smoothly: tau_c tanh(w / this).
+  double coulomb_smoothing_speed = 1e-2;
+  double max_motor_torque = std::numeric_limits<double>::infinity();  ///< |tau| limit (N m).
+  double max_motor_speed = std::numeric_limits<double>::infinity();   ///< |q'| limit (rad/s).
+  double drum_radius_if_unknown = 0.01;    ///< Used where the model's drum radius is 0 (m).
+  double winch_inertia_if_unknown = 1e-4;  ///< Used where the model's inertia is 0 (kg m^2).
+  /// Returns an empty string when valid, otherwise what is wrong.
+  std::string validate() const;
+};
+
+/// Outcome of a simulator step.
+enum class SimulatorStatus {
+  Ok,                ///< Step taken.
+  WrongSize,         ///< An input has the wrong size.
+  NonFinite,         ///< An input is NaN or infinite, or the state became so (step refused).
+  KinematicsFailed,  ///< inverseKinematics failed at the current pose.
+  Singular,          ///< Singular mass matrix or pose-rate map (pitch at +-pi/2).
+};
+/// Readable name of a status.
+const char* toString(SimulatorStatus s);
+
+/// The simulated state; motor angles follow motorAngle() (positive pays cable out).
+struct SimulatorState {
+  double time = 0.0;        ///< s.
+  Pose pose;                ///< Platform pose coordinates.
+  Twist twist;              ///< Platform twist (platform.hpp).
+  CableVector motor_angle;  ///< Motor angle q_i (rad), 0 when the cable is unstretched at home.
+  CableVector motor_speed;  ///< q_i' (rad/s).
+};
+
+/// What the last step computed at the start of the step (the forces that moved the state).
+struct SimulatorOutputs {
+  CableVector tension;       ///< f_i = max(0, k_i e_i + c_i e_i') for e_i > 0, else 0 (N).
+  CableVector stretch;       ///< e_i = l_i - l0_i - L0_i (m); negative when slack.
+  CableVector length;        ///< Geometric length l_i from inverseKinematics (m).
+  CableVector motor_torque;  ///< Commanded torque after the torque limit (N m).
+  Wrench cable_wrench;       ///< A f on the platform.
+  Twist acceleration;        ///< Platform twist rate.
+};
+
+/// A cable robot simulator; one per thread (holds its scratch data). The model must outlive it.
+class Simulator {
+ public:
+  /// Checks options and the winches (throws cablekit::Error naming what is wrong); state at home.
+  explicit Simulator(const RobotModel& model, SimulatorOptions options = {});
+
+  /// Platform at rest at pose, motors at rest with the rest lengths that give tensions f
+  /// (linear law, inverse of the tension law); throws cablekit::Error on bad input.
+  void reset(const Pose& pose, const CableVector& f);
+  /// Replaces the whole state (sizes and finiteness checked; throws cablekit::Error).
+  void setState(const SimulatorState& s);
+  /// Advances one step h with motor torques tau (N m, positive winds cable in and so pulls, as
+  /// thesis (2.18)) and an external wrench on the platform (pattern coordinates).
+  SimulatorStatus step(const CableVector& tau, const Wrench& w_external) noexcept;
+
+  /// Current state.
+  const SimulatorState& state() const { return state_; }
+  /// Forces of the last step.
+  const SimulatorOutputs& outputs() const { return out_; }
+  /// Total mechanical energy: platform kinetic + gravity potential + winch kinetic + cable
+  /// elastic (1/2 k e^2 on taut cables) (J); for tests and logs, not real-time. Exactly the
+  /// conserved energy when k does not depend on the paid-out length (springs, no EA); with
+  /// k = EA / l0 it omits the strain energy wound onto the drums, O(f / EA) of the elastic part.
+  double energy() const;
+  /// Tensions of the cables at the current state (the law of outputs().tension).
+  void cableTensions(CableVector& f) const;
+
+  /// Axial stiffness k_i (N/m) of cable i for unstretched length l0: 1/k = l0/EA + 1/k_spring.
+  double cableStiffness(int i, double l0) const noexcept;
+  /// Unstretched cable length at motor angle q of cable i (motorAngle's inverse).
+  double restLength(int i, double q) const noexcept;
+  /// Drum radius used for cable i (the model's, or the fallback of the options) (m).
+  double drumRadius(int i) const noexcept { return radius_[i]; }
+  /// Drum-side inertia used for cable i (kg m^2).
+  double drumInertia(int i) const noexcept { return inertia_[i]; }
+  const SimulatorOptions& options() const { return opt_; }
+  const RobotModel& model() const { return model_; }
+
+ private:
+  /// Tensions, stretches and lengths at a state (kin filled); false when kinematics failed.
+  bool evaluate(const SimulatorState& s, KinematicsData& kin, SimulatorOutputs& out) const noexcept;
+  /// EA used for cable i: the model's, infinite for a rigid cable with a spring, else the option.
+  double effectiveEa(int i) const noexcept;
+
+  const RobotModel& model_;
+  SimulatorOptions opt_;
+  SimulatorState state_;
+  SimulatorOutputs out_;
+  KinematicsData kin_;
+  std::vector<Winch> winch_;  // the model's winches with the fallbacks of the options
+  CableVector radius_, inertia_, l0_zero_, spring_l0_;
+  Vec3 gravity_;
+};
+
+}  // namespace cablekit
