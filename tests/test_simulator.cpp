@@ -247,3 +247,31 @@ TEST(Simulator, MotorTorqueAndSpeedLimitsHold) {
   for (int k = 0; k < 2000; ++k) ASSERT_EQ(sim.step(tau, Wrench::Zero(2)), SimulatorStatus::Ok);
   EXPECT_EQ(sim.state().motor_speed, CableVector::Constant(3, 20.0));
 }
+
+TEST(Simulator, StiffestModeEstimate) {
+  // A single drum on a fixed platform has omega^2 = k r^2 / I; a stiff robot's value scales with
+  // h; the defaults keep the built-in robots well inside the stability limit omega h < 2.
+  for (const std::string robot : {"sophia3", "ennaiem", "cube2", "cddr", "cube", "cdhd"}) {
+    SCOPED_TRACE(robot);
+    const RobotModel r = loadRobot(robot);
+    Simulator sim(r);
+    const double wh = sim.stiffestModeTimesStep();
+    EXPECT_GT(wh, 0.0);
+    EXPECT_LT(wh, 0.2);  // measured 0.017 (Sophia-3) to 0.112 (Ennaiem)
+    SimulatorOptions o;
+    o.time_step = 2e-4;
+    EXPECT_NEAR(Simulator(r, o).stiffestModeTimesStep(), 2 * wh, 1e-9 * wh);
+  }
+  // A point mass much heavier than the drum: the fastest mode is the drum's, sqrt(k r^2 / I).
+  RobotSpec s = loadRobot("sophia3").spec();
+  s.platform.mass = 1e6;
+  const RobotModel heavy(s);
+  Simulator sim(heavy);
+  double w_drum = 0;
+  for (int i = 0; i < 3; ++i) {
+    const double k = sim.cableStiffness(i, sim.restLength(i, sim.state().motor_angle[i]));
+    w_drum =
+        std::max(w_drum, std::sqrt(k * sim.drumRadius(i) * sim.drumRadius(i) / sim.drumInertia(i)));
+  }
+  EXPECT_NEAR(sim.stiffestModeTimesStep(), w_drum * 1e-4, 1e-4 * w_drum * 1e-4);
+}

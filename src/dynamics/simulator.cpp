@@ -6,6 +6,7 @@
 #include <sstream>
 
 #include "cablekit/error.hpp"
+#include "cablekit/indices/indices.hpp"
 #include "cablekit/kinematics/elongation.hpp"
 
 namespace cablekit {
@@ -194,6 +195,32 @@ double Simulator::energy() const {
     }
   }
   return E;
+}
+
+double Simulator::stiffestModeTimesStep() const {
+  // Coordinates z = (twist displacement, drum surface displacements s_i = r_i theta_i); stretch
+  // e = -A^T dx - s, so K = B^T diag(k) B with B = [-A^T, -I] and mass blockdiag(M, I_i / r_i^2).
+  const int n = model_.numCables(), d = model_.dof();
+  KinematicsData kin(model_);
+  if (inverseKinematics(model_, state_.pose, kin, kStructure) != KinematicsStatus::Ok)
+    throw Error("Simulator::stiffestModeTimesStep: inverse kinematics fails at the pose");
+  DofMatrix M;
+  platformMassMatrix(model_, kin, M);
+  Eigen::MatrixXd mass = Eigen::MatrixXd::Zero(d + n, d + n), B(n, d + n);
+  mass.topLeftCorner(d, d) = M;
+  B.leftCols(d) = -kin.A.transpose();
+  B.rightCols(n) = -Eigen::MatrixXd::Identity(n, n);
+  Eigen::VectorXd k(n);
+  for (int i = 0; i < n; ++i) {
+    mass(d + i, d + i) = inertia_[i] / (radius_[i] * radius_[i]);
+    k[i] = cableStiffness(i, restLength(i, state_.motor_angle[i]));
+  }
+  const Eigen::MatrixXd K = B.transpose() * k.asDiagonal() * B;
+  const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, mass,
+                                                                     Eigen::EigenvaluesOnly);
+  if (es.info() != Eigen::Success)
+    throw Error("Simulator::stiffestModeTimesStep: singular mass matrix");
+  return std::sqrt(std::max(0.0, es.eigenvalues().maxCoeff())) * opt_.time_step;
 }
 
 SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external) noexcept {

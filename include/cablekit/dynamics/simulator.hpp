@@ -90,6 +90,9 @@ class Simulator {
   /// conserved energy when k does not depend on the paid-out length (springs, no EA); with
   /// k = EA / l0 it omits the strain energy wound onto the drums, O(f / EA) of the elastic part.
   double energy() const;
+  /// omega_max h at the current pose: omega_max^2 the largest generalised eigenvalue of the
+  /// linearised platform + drums system with every cable taut (stable while < 2; offline).
+  double stiffestModeTimesStep() const;
   /// Tensions of the cables at the current state (the law of outputs().tension).
   void cableTensions(CableVector& f) const;
 
