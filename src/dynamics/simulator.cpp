@@ -245,9 +245,10 @@ SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external
     const double t = std::clamp(tau[i], -opt_.max_motor_torque, opt_.max_motor_torque);
     out.motor_torque[i] = t;
     const double drum_speed = state_.motor_speed[i] / w.gear_ratio;
-    const double drum_torque =
-        w.drum_radius * out.tension[i] - w.gear_ratio * t - opt_.viscous_friction * drum_speed -
-        opt_.coulomb_friction * std::tanh(drum_speed / opt_.coulomb_smoothing_speed);
+    double drum_torque =
+        w.drum_radius * out.tension[i] - w.gear_ratio * t - opt_.viscous_friction * drum_speed;
+    if (opt_.coulomb_friction > 0)
+      drum_torque -= opt_.coulomb_friction * std::tanh(drum_speed / opt_.coulomb_smoothing_speed);
     const double qdd = w.gear_ratio * drum_torque / inertia_[i];
     next.motor_speed[i] =
         std::clamp(state_.motor_speed[i] + h * qdd, -opt_.max_motor_speed, opt_.max_motor_speed);
