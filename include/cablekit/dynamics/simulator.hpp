@@ -83,7 +83,7 @@ class Simulator {
 
   /// Current state.
   const SimulatorState& state() const { return state_; }
-  /// Forces of the last step.
+  /// Forces of the last step (after reset or setState: at the new state).
   const SimulatorOutputs& outputs() const { return out_; }
   /// Total mechanical energy: platform kinetic + gravity potential + winch kinetic + cable
   /// elastic (1/2 k e^2 on taut cables) (J); for tests and logs, not real-time. Exactly the
@@ -104,7 +104,9 @@ class Simulator {
   double drumRadius(int i) const noexcept { return radius_[i]; }
   /// Drum-side inertia used for cable i (kg m^2).
   double drumInertia(int i) const noexcept { return inertia_[i]; }
+  /// The options the simulator was built with.
   const SimulatorOptions& options() const { return opt_; }
+  /// The simulated robot.
   const RobotModel& model() const { return model_; }
 
  private:
