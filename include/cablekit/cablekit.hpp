@@ -1,7 +1,11 @@
 // Umbrella header: the whole public API of cablekit.
 #pragma once
 
+#include "cablekit/control/exercises.hpp"
+#include "cablekit/control/trajectory.hpp"
 #include "cablekit/design/adaptive.hpp"
+#include "cablekit/dynamics/platform.hpp"
+#include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/indices/indices.hpp"
 #include "cablekit/indices/power.hpp"

@@ -223,3 +223,46 @@ TEST(NoHeap, WrenchSetAndManipulabilityIndices) {
     EXPECT_GE(margin, 0.0);
   }
 }
+
+TEST(NoHeap, TrajectorySampling) {
+  const Trajectory t = loadTrajectory("ennaiem_figure8");
+  TrajectoryState st;
+  TrajectoryStatus status = TrajectoryStatus::Empty;
+  ASSERT_EQ(t.evaluate(0.0, st), TrajectoryStatus::Ok);  // sizes the state once
+  int hint = 0;
+  double sum = 0;
+  const long n = countAllocations([&] {
+    for (int k = 0; k <= 1000; ++k) {
+      status = t.evaluate(t.startTime() + t.duration() * k / 1000.0, st, hint);
+      sum += st.pose[0];
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_EQ(status, TrajectoryStatus::Ok);
+  EXPECT_TRUE(std::isfinite(sum));
+}
+
+TEST(NoHeap, DynamicsAndSimulatorStep) {
+  for (const char* name : {"sophia3", "ennaiem", "cube2"}) {
+    SCOPED_TRACE(name);
+    const RobotModel r = loadRobot(name);
+    KinematicsData d(r);
+    ASSERT_EQ(inverseKinematics(r, r.home(), d), KinematicsStatus::Ok);
+    const Twist xi = Twist::Constant(r.dof(), 0.1), a = Twist::Constant(r.dof(), 0.2);
+    const Wrench zero = Wrench::Zero(r.dof());
+    Wrench w(r.dof());
+    Simulator sim(r);
+    const CableVector tau = CableVector::Constant(r.numCables(), 0.01);
+    DynamicsStatus ds = DynamicsStatus::Ok;
+    SimulatorStatus ss = SimulatorStatus::Ok;
+    int ok = 0;
+    const long n = countAllocations([&] {
+      ds = inverseDynamics(r, d, xi, a, Vec3(0, 0, -9.81), zero, w);
+      for (int k = 0; k < 100; ++k) ok += (ss = sim.step(tau, zero)) == SimulatorStatus::Ok;
+    });
+    EXPECT_EQ(n, 0);
+    EXPECT_EQ(ds, DynamicsStatus::Ok);
+    EXPECT_EQ(ok, 100) << static_cast<int>(ss);
+    EXPECT_TRUE(w.allFinite());
+  }
+}
