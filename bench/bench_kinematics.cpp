@@ -174,6 +174,12 @@ void BM_WrenchClosure_planar_4cables(benchmark::State& state) {
   for (auto _ : state) benchmark::DoNotOptimize(wrenchClosure(As[i++ & 255]).status);
 }
 
+void BM_NullSpaceWrenchClosure_planar_4cables(benchmark::State& state) {
+  const auto As = structureMatrices(planar4());
+  size_t i = 0;
+  for (auto _ : state) benchmark::DoNotOptimize(nullSpaceWrenchClosure(As[i++ & 255]).status);
+}
+
 void BM_CrpmWrenchClosure_planar_4cables(benchmark::State& state) {
   const auto As = structureMatrices(planar4());
   size_t i = 0;
@@ -193,4 +199,5 @@ BENCHMARK(BM_FK_Cold_8cables_6dof);
 BENCHMARK(BM_FK_Warm_planar_4cables);
 BENCHMARK(BM_FK_Involute_sophia3);
 BENCHMARK(BM_WrenchClosure_planar_4cables);
+BENCHMARK(BM_NullSpaceWrenchClosure_planar_4cables);
 BENCHMARK(BM_CrpmWrenchClosure_planar_4cables);

@@ -8,7 +8,9 @@
 #include <cmath>
 #include <cstdio>
 #include <filesystem>
+#include <fstream>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
 
 #include "support.hpp"
@@ -248,4 +250,139 @@ TEST(Cli, CompareReproducesTable21) {
   const CliRun bad = run("compare sophia3");
   EXPECT_NE(bad.status, 0);
   EXPECT_NE(bad.out.find("planar rigid"), std::string::npos) << bad.out;
+}
+
+namespace {
+
+// Rows of a cablekit CSV: the header's names, then one vector per row (NaN for empty cells).
+struct Csv {
+  std::vector<std::string> names;
+  std::vector<std::vector<double>> rows;
+};
+
+Csv readCsv(const std::string& path) {
+  Csv c;
+  std::ifstream in(path);
+  std::string line;
+  if (!std::getline(in, line)) return c;
+  std::stringstream h(line);
+  for (std::string cell; std::getline(h, cell, ',');) c.names.push_back(cell);
+  while (std::getline(in, line)) {
+    std::vector<double> row;
+    size_t start = 0;
+    for (;;) {
+      const size_t end = line.find(',', start);
+      const std::string cell = line.substr(start, end == std::string::npos ? end : end - start);
+      row.push_back(cell.empty() ? std::nan("") : std::stod(cell));
+      if (end == std::string::npos) break;
+      start = end + 1;
+    }
+    c.rows.push_back(row);
+  }
+  return c;
+}
+
+}  // namespace
+
+// --sweep worst over theta = -30, 0, 30 deg equals, point by point, the minimum of three runs at
+// fixed orientations (undefined if any of them is).
+TEST(Cli, WorkspaceSweepWorstIsTheMinimumOverFixedOrientations) {
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_sweep";
+  std::filesystem::create_directories(dir);
+  const CliRun s =
+      run("workspace cddr --index dexterity --points 21 --sweep theta,-30,30,3 --out " + dir +
+          "/sweep");
+  ASSERT_EQ(s.status, 0) << s.out;
+  const Csv sweep = readCsv(dir + "/sweep.csv");
+  std::vector<Csv> fixed;
+  for (const char* t : {"-30", "0", "30"}) {
+    const CliRun f =
+        run(fmt::format("workspace cddr --mm-deg --index dexterity --points 21 --base "
+                        "0,0,{} --out {}/fixed{}",
+                        t, dir, t));
+    ASSERT_EQ(f.status, 0) << f.out;
+    fixed.push_back(readCsv(fmt::format("{}/fixed{}.csv", dir, t)));
+  }
+  ASSERT_EQ(sweep.rows.size(), 21u * 21u);
+  int defined = 0, undefined = 0, lower = 0;
+  for (size_t i = 0; i < sweep.rows.size(); ++i) {
+    double want = 1e300;
+    bool any_nan = false;
+    for (const Csv& f : fixed) {
+      ASSERT_EQ(f.rows.size(), sweep.rows.size());
+      ASSERT_EQ(f.rows[i][0], sweep.rows[i][0]);
+      const double v = f.rows[i][2];
+      any_nan = any_nan || std::isnan(v);
+      want = std::min(want, v);
+    }
+    const double got = sweep.rows[i][2];
+    if (any_nan) {
+      EXPECT_TRUE(std::isnan(got)) << i;
+      ++undefined;
+    } else {
+      EXPECT_NEAR(got, want, 1e-8) << i;
+      ++defined;
+      lower += got < fixed[1].rows[i][2] - 1e-3;
+    }
+  }
+  EXPECT_GT(defined, 100);
+  EXPECT_LT(undefined, 21 * 21 - 100);
+  EXPECT_GT(lower, 100);  // tilting lowers the dexterity of most points: the sweep matters
+  const CliRun bad = run("workspace cddr --sweep phi,-30,30,3");
+  EXPECT_NE(bad.status, 0);
+  EXPECT_NE(bad.out.find("--sweep"), std::string::npos) << bad.out;
+}
+
+// Fig. 4.1(b): --area-above 50 on Sophia-4 (its file's 5 N / 87 N) agrees with counting the CSV's
+// cells at or above 50 N, and the map is written with its exit points.
+TEST(Cli, AreaAboveMatchesTheCellCountOfTheCsv) {
+  const std::string stem = std::filesystem::temp_directory_path().string() + "/cablekit_cli_s4";
+  const json j = runJson(
+      "workspace sophia4 --index iF --area-above 50 --points 121 --rect "
+      "-0.47,0.47,-0.36,0.27 --json --out " +
+      stem);
+  const Csv c = readCsv(stem + ".csv");
+  ASSERT_EQ(c.rows.size(), 121u * 121u);
+  const double cell = (0.94 / 120) * (0.63 / 120);
+  int above = 0;
+  for (const auto& r : c.rows) above += r[2] >= 50;
+  const double area = j.at("area_above").at("area").get<double>();
+  EXPECT_NEAR(area, above * cell, 0.03 * area);
+  EXPECT_GT(area, 0.10);  // the useful region is most of the 0.37 m^2 trapezium's centre
+  EXPECT_LT(area, 0.20);
+  EXPECT_NEAR(j.at("area_defined").get<double>(), 0.94 * 0.63, 1e-9);
+  for (const char* ext : {".png", ".svg"}) EXPECT_TRUE(std::filesystem::exists(stem + ext));
+  EXPECT_FALSE(std::filesystem::exists(stem + ".gp"));  // scratch files are removed
+  EXPECT_FALSE(std::filesystem::exists(stem + ".dat"));
+}
+
+// compare --maps: the 0 deg map's CSV restricted to the reference circle gives Table 2.1 again
+// (coarser grid: within 0.03), and every map is written as PNG and SVG.
+TEST(Cli, CompareMapsAtZeroReproduceTheTable) {
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_maps";
+  std::filesystem::remove_all(dir);
+  const json j =
+      runJson("compare feriba3 --maps " + dir + " --orientations 0 --map-points 101 --json");
+  EXPECT_EQ(j.at("maps").size(), 6u);
+  for (const auto& m : j.at("maps")) {
+    const std::string png = m.get<std::string>();
+    EXPECT_TRUE(std::filesystem::exists(png)) << png;
+    EXPECT_TRUE(std::filesystem::exists(png.substr(0, png.size() - 4) + ".svg")) << png;
+  }
+  const Csv c = readCsv(dir + "/feriba3_thetap0.csv");
+  ASSERT_EQ(c.names.size(), 8u);
+  const double radius = j["settings"]["feriba3"]["reference_radius"].get<double>();
+  for (size_t k = 2; k < 8; ++k) {
+    double mx = -1e300, mn = 1e300, sum = 0;
+    int n = 0;
+    for (const auto& r : c.rows) {
+      if (std::hypot(r[0], r[1]) > radius || std::isnan(r[k])) continue;
+      mx = std::max(mx, r[k]), mn = std::min(mn, r[k]), sum += r[k], ++n;
+    }
+    const auto& want = j["thesis"]["feriba3"][c.names[k]];
+    const double tol = c.names[k] == "P" ? 0.03 * want[0].get<double>() : 0.03;
+    EXPECT_NEAR(mx, want[0].get<double>(), tol) << c.names[k];
+    EXPECT_NEAR(mn, want[1].get<double>(), tol) << c.names[k];
+    EXPECT_NEAR(sum / n, want[2].get<double>(), tol) << c.names[k];
+  }
 }

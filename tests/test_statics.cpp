@@ -57,8 +57,9 @@ TEST(WrenchClosure, CrpmTheoremAgreesWithGeneralTest) {
     const int m = 2 + t % 5;  // 2..6
     StructureMatrix A(m, m + 1);
     for (int i = 0; i < A.size(); ++i) A.data()[i] = g(rng);
-    const ClosureResult a = crpmWrenchClosure(A), b = wrenchClosure(A);
+    const ClosureResult a = crpmWrenchClosure(A), b = nullSpaceWrenchClosure(A);
     ASSERT_EQ(a.closed(), b.closed()) << A;
+    ASSERT_EQ(wrenchClosure(A).status, a.status) << A;  // n = m + 1 is Theorem 2.1.1
     if (a.closed()) {
       ++closed;
       EXPECT_LT((A * a.null_vector).norm(), 1e-9 * a.null_vector.norm());
@@ -104,4 +105,6 @@ TEST(WrenchClosure, ReasonsAreSpecific) {
   C << 1, 0, 1, 0, 1, 1;  // all in the first quadrant: nothing pulls toward -x
   EXPECT_EQ(wrenchClosure(C).status, ClosureStatus::NoPositiveNullVector);
   EXPECT_EQ(crpmWrenchClosure(C).status, ClosureStatus::NoPositiveNullVector);
+  EXPECT_EQ(nullSpaceWrenchClosure(B).status, ClosureStatus::RankDeficient);
+  EXPECT_EQ(nullSpaceWrenchClosure(C).status, ClosureStatus::NoPositiveNullVector);
 }

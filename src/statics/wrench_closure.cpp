@@ -144,6 +144,10 @@ double nonNegativeLeastSquares(const StructureMatrix& E, const Wrench& f, CableV
 }
 
 ClosureResult wrenchClosure(const StructureMatrix& A) noexcept {
+  return A.cols() == A.rows() + 1 ? crpmWrenchClosure(A) : nullSpaceWrenchClosure(A);
+}
+
+ClosureResult nullSpaceWrenchClosure(const StructureMatrix& A) noexcept {
   ClosureResult r;
   const int m = static_cast<int>(A.rows()), n = static_cast<int>(A.cols());
   r.rank = structureRank(A);

@@ -30,6 +30,10 @@ ClosureResult crpmWrenchClosure(const StructureMatrix& A) noexcept;
 
 /// Any n: rank A = m and a strictly positive null vector exists, found as alpha = 1 + beta with
 /// beta >= 0 minimising |A beta + A 1| (Lawson-Hanson non-negative least squares). Allocation-free.
+ClosureResult nullSpaceWrenchClosure(const StructureMatrix& A) noexcept;
+
+/// Wrench closure for any n: Theorem 2.1.1 (crpmWrenchClosure) when n = m + 1, where the null
+/// space is one-dimensional, else nullSpaceWrenchClosure. Allocation-free.
 ClosureResult wrenchClosure(const StructureMatrix& A) noexcept;
 
 /// Lawson-Hanson non-negative least squares: x >= 0 minimising |E x - f|; returns the residual.
