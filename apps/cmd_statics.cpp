@@ -100,6 +100,21 @@ int cmdIndices(const std::string& robot, const std::string& poseText_, const std
   put("stiffness", [&](double& v) { return stiffnessRatio(r, d, StiffnessOptions{}, v); });
   j["characteristic_length"] = characteristicLength(r, d);
   j["wrench_closure"] = wrenchClosure(d.A).closed();
+  {  // thesis 2.3 with the model's tension bounds, and (2.7)
+    const auto [lo, hi] = tensionLimits(r);
+    WrenchSetWorkspace ws;
+    ManipulabilityIndices mi;
+    const bool ok =
+        availableWrenchSet(d.A, lo, hi, ws) == WrenchSetStatus::Ok &&
+        manipulabilityIndices(ws, forceDimensions(r.motion()), mi) == WrenchSetStatus::Ok;
+    const bool moments = forceDimensions(r.motion()) < r.dof();
+    j["iF"] = ok ? json(mi.force) : json(nullptr);
+    j["iM"] = ok && moments ? json(mi.moment) : json(nullptr);
+    j["iI"] = ok && std::isfinite(mi.coupling) ? json(mi.coupling) : json(nullptr);
+    PowerDissipation pd;
+    j["P"] = powerDissipation(r, d, PowerOptions{}, pd) == PowerStatus::Ok ? json(pd.ratio)
+                                                                           : json(nullptr);
+  }
   if (asJson) {
     printJson(j);
     return 0;
@@ -114,6 +129,16 @@ int cmdIndices(const std::string& robot, const std::string& poseText_, const std
   fmt::print("  {:<22} {} mm\n", "characteristic length",
              num(j["characteristic_length"].get<double>() * 1e3));
   fmt::print("  {:<22} {}\n", "wrench closure", j["wrench_closure"].get<bool>() ? "yes" : "no");
+  const char* units[] = {"N", "N m", "", ""};
+  int u = 0;
+  for (const char* k : {"iF", "iM", "iI", "P"}) {
+    const std::string label = std::string(k) + (u == 3 ? " (P/P_min)" : "");
+    if (j[k].is_null())
+      fmt::print("  {:<22} n/a\n", label);
+    else
+      fmt::print("  {:<22} {} {}\n", label, num(j[k].get<double>()), units[u]);
+    ++u;
+  }
   return 0;
 }
 }  // namespace

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <filesystem>
+#include <limits>
 #include <random>
 #include <string>
 #include <vector>
@@ -69,6 +70,42 @@ inline std::vector<std::string> allRobots() {
     out.push_back(f.string());
   for (const auto& n : builtinRobotNames()) out.push_back(n);
   return out;
+}
+
+// iF of a planar point-mass robot by brute force: the 2^m corner wrenches of the tension box,
+// their convex hull (Andrew's monotone chain) and the distance of the origin to its edges.
+inline double bruteForceIsotropicForce(const Eigen::MatrixXd& A, double f_min, double f_max) {
+  const int m = static_cast<int>(A.cols());
+  std::vector<Eigen::Vector2d> p;
+  for (int mask = 0; mask < (1 << m); ++mask) {
+    Eigen::Vector2d w = Eigen::Vector2d::Zero();
+    for (int i = 0; i < m; ++i) w += A.col(i).head<2>() * ((mask >> i) & 1 ? f_max : f_min);
+    p.push_back(w);
+  }
+  std::sort(p.begin(), p.end(), [](const auto& a, const auto& b) {
+    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
+  });
+  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
+    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
+  };
+  std::vector<Eigen::Vector2d> h(2 * p.size());
+  size_t k = 0;
+  for (size_t i = 0; i < p.size(); ++i) {  // lower hull
+    while (k >= 2 && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  for (size_t i = p.size() - 1, t = k + 1; i-- > 0;) {  // upper hull
+    while (k >= t && cross(h[k - 2], h[k - 1], p[i]) <= 0) --k;
+    h[k++] = p[i];
+  }
+  h.resize(k - 1);  // counter-clockwise, last point = first
+  double d = std::numeric_limits<double>::infinity();
+  for (size_t i = 0; i < h.size(); ++i) {
+    const Eigen::Vector2d a = h[i], b = h[(i + 1) % h.size()];
+    // Signed distance of the origin to the edge line, positive inside (counter-clockwise hull).
+    d = std::min(d, cross(a, b, Eigen::Vector2d::Zero()) / (b - a).norm());
+  }
+  return std::max(0.0, d);
 }
 
 }  // namespace cablekit::test

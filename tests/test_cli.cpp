@@ -386,3 +386,19 @@ TEST(Cli, CompareMapsAtZeroReproduceTheTable) {
     EXPECT_NEAR(sum / n, want[2].get<double>(), tol) << c.names[k];
   }
 }
+
+// indices: iF of Sophia-4 (its file's 5 N / 87 N) at a pose equals the brute-force hull of the
+// 2^4 corner forces built from the eyelets; iM is undefined for a point mass; P/P_min >= 1.
+TEST(Cli, IndicesGiveTheForceIndexAndPower) {
+  const RobotModel r = loadRobot("sophia4");
+  const json j = runJson("indices sophia4 --pose 0.05,-0.1 --json");
+  Eigen::MatrixXd A(2, 4);
+  for (int i = 0; i < 4; ++i) {  // unit vectors from the point to the eyelets
+    const double dx = r.cable(i).exit.point.x() - 0.05, dy = r.cable(i).exit.point.y() + 0.1;
+    A(0, i) = dx / std::hypot(dx, dy), A(1, i) = dy / std::hypot(dx, dy);
+  }
+  EXPECT_NEAR(j.at("iF").get<double>(), test::bruteForceIsotropicForce(A, 5.0, 87.0), 1e-9);
+  EXPECT_GT(j.at("iF").get<double>(), 30.0);
+  EXPECT_TRUE(j.at("iM").is_null());
+  EXPECT_GE(j.at("P").get<double>(), 1.0 - 1e-12);
+}
