@@ -13,6 +13,7 @@
 #include <sstream>
 #include <string>
 
+#include "cli_run.hpp"
 #include "support.hpp"
 
 using nlohmann::json;
@@ -20,29 +21,9 @@ using namespace cablekit;
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;  // stdout and stderr together
-};
-
-CliRun run(const std::string& args, bool mergeStderr = true) {
-  const std::string cmd =
-      std::string(CABLEKIT_CLI) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buf{};
-  size_t k;
-  while ((k = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), k);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-json runJson(const std::string& args) {
-  const CliRun r = run(args, false);
-  EXPECT_EQ(r.status, 0) << args << "\n" << r.out;
-  return json::parse(r.out);
-}
+using test::CliRun;
+using test::run;
+using test::runJson;
 
 std::string csv(const Eigen::Ref<const Eigen::VectorXd>& v) {
   std::string s;

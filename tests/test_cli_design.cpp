@@ -15,33 +15,15 @@
 #include <string>
 #include <vector>
 
+#include "cli_run.hpp"
+
 using nlohmann::json;
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;  // stdout, and stderr when merged
-};
-
-CliRun run(const std::string& args, bool mergeStderr = true) {
-  const std::string cmd =
-      std::string(CABLEKIT_CLI) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buf{};
-  size_t k;
-  while ((k = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), k);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
-
-json runJson(const std::string& args) {
-  const CliRun r = run(args, false);
-  EXPECT_EQ(r.status, 0) << args << "\n" << r.out;
-  return json::parse(r.out);
-}
+using cablekit::test::CliRun;
+using cablekit::test::run;
+using cablekit::test::runJson;
 
 const json& designOf(const json& j, const std::string& type) {
   for (const json& d : j.at("designs"))

@@ -13,6 +13,7 @@
 #include <string>
 
 #include "cablekit/control/exercises.hpp"
+#include "cli_run.hpp"
 #include "support.hpp"
 
 using nlohmann::json;
@@ -20,29 +21,12 @@ using namespace cablekit;
 
 namespace {
 
-struct CliResult {
-  int status;
-  std::string out;
-};
-
-/// Runs the cablekit binary with `args`; stdout only, or stdout and stderr together.
+using CliResult = test::CliRun;
 CliResult cli(const std::string& args, bool mergeStderr = true) {
-  const std::string cmd =
-      std::string(CABLEKIT_CLI) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buf{};
-  size_t k;
-  while ((k = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), k);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
+  return test::run(args, mergeStderr);
 }
-
 json cliJson(const std::string& args) {
-  const CliResult r = cli(args, false);
-  EXPECT_EQ(r.status, 0) << args << "\n" << r.out;
-  return json::parse(r.out);
+  return test::runJson(args);
 }
 
 /// A fresh scratch directory under the system temporary directory.
