@@ -18,6 +18,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
+#include "plot.hpp"
 
 namespace cablekit::cli {
 namespace {
@@ -170,19 +171,9 @@ int cmdShow(const std::string& exercise, const std::string& robot, bool noCheck,
   return ok ? 0 : 1;
 }
 
-/// Quotes a string for gnuplot.
-std::string quoted(const std::string& s) {
-  std::string out = "\"";
-  for (char ch : s) {
-    if (ch == '"' || ch == '\\') out += '\\';
-    out += ch;
-  }
-  return out + "\"";
-}
-
 /// Writes `stem`.png and `stem`.svg with gnuplot: the path of the platform origin (planar: x-y;
 /// spatial: the x-y, x-z and y-z projections) with its start marked, and every pose coordinate
-/// over time below (mm and deg). Also leaves `stem`.path.dat and `stem`.gp.
+/// over time below (mm and deg).
 void pathPlot(const Trajectory& tr, double rate, const std::string& stem) {
   const std::string dat = stem + ".path.dat", gp = stem + ".gp";
   const MotionPattern m = tr.motion();
@@ -213,7 +204,8 @@ void pathPlot(const Trajectory& tr, double rate, const std::string& stem) {
   const bool planar = isPlanar(m);
   const int top = planar ? 1 : 3;
   s << "set key off\nset grid lc rgb '#cccccc'\n"
-    << "set multiplot title " << quoted(title + " (" + shortName(m) + ")") << " noenhanced\n";
+    << "set multiplot title " << gnuplotQuoted(title + " (" + shortName(m) + ")")
+    << " noenhanced\n";
   // Projections of the path (columns 2.. are x, y, z), the start marked with a cross; every
   // panel spans the same length on both axes (at least 20 mm) so that shapes are not distorted.
   double span = 20;
@@ -228,11 +220,11 @@ void pathPlot(const Trajectory& tr, double rate, const std::string& stem) {
     const double w = 1.0 / top;
     s << "set size " << w << ",0.6\nset origin " << p * w << ",0.38\n"
       << "set size ratio -1\nset xrange " << range(a) << "\nset yrange " << range(b) << "\n"
-      << "set xlabel " << quoted(names[static_cast<size_t>(a)] + " [mm]") << "\n"
-      << "set ylabel " << quoted(names[static_cast<size_t>(b)] + " [mm]") << "\n"
-      << "plot " << quoted(dat) << " using " << a + 2 << ":" << b + 2
-      << " with lines lw 2 lc rgb '#1f77b4', " << quoted(dat) << " every ::0::0 using " << a + 2
-      << ":" << b + 2 << " with points pt 1 ps 3 lw 2 lc rgb 'black'\n";
+      << "set xlabel " << gnuplotQuoted(names[static_cast<size_t>(a)] + " [mm]") << "\n"
+      << "set ylabel " << gnuplotQuoted(names[static_cast<size_t>(b)] + " [mm]") << "\n"
+      << "plot " << gnuplotQuoted(dat) << " using " << a + 2 << ":" << b + 2
+      << " with lines lw 2 lc rgb '#1f77b4', " << gnuplotQuoted(dat) << " every ::0::0 using "
+      << a + 2 << ":" << b + 2 << " with points pt 1 ps 3 lw 2 lc rgb 'black'\n";
   }
   // Every coordinate over time: lengths on the left axis, angles on the right one.
   s << "set size 1,0.38\nset origin 0,0\nset size noratio\nset key outside right top\n"
@@ -249,22 +241,11 @@ void pathPlot(const Trajectory& tr, double rate, const std::string& stem) {
   }
   s << "plot ";
   for (int i = 0; i < d; ++i)
-    s << (i ? ", " : "") << quoted(dat) << " using 1:" << i + 2 << " with lines lw 1.5"
-      << (i >= nt ? " axes x1y2" : "") << " title " << quoted(names[static_cast<size_t>(i)]);
+    s << (i ? ", " : "") << gnuplotQuoted(dat) << " using 1:" << i + 2 << " with lines lw 1.5"
+      << (i >= nt ? " axes x1y2" : "") << " title " << gnuplotQuoted(names[static_cast<size_t>(i)]);
   s << "\nunset multiplot\n";
   s.close();
-  const std::string cmd = fmt::format(
-      "gnuplot -e {} {} && gnuplot -e {} {}",
-      quoted("set terminal pngcairo size 1000,900 font 'Sans,10'; set output '" + stem + ".png'"),
-      quoted(gp),
-      quoted("set terminal svg size 1000,900 font 'Sans,10'; set output '" + stem + ".svg'"),
-      quoted(gp));
-  const int rc = std::system(("(" + cmd + ") 2>" + quoted(stem + ".gnuplot.log")).c_str());
-  if (rc != 0)
-    throw Error(
-        fmt::format("--plot: gnuplot failed (exit {}); see {}.gnuplot.log (is gnuplot installed? "
-                    "scripts/install-deps.sh installs it)",
-                    rc, stem));
+  renderGnuplot("--plot", gp, stem, 1000, 900, {dat});
 }
 
 int cmdSample(const std::string& exercise, double rate, int points, const std::string& out,

@@ -12,9 +12,7 @@
 
 namespace cablekit::cli {
 
-namespace {
-
-std::string quoted(const std::string& s) {
+std::string gnuplotQuoted(const std::string& s) {
   std::string out = "\"";
   for (char ch : s) {
     if (ch == '"' || ch == '\\') out += '\\';
@@ -23,17 +21,15 @@ std::string quoted(const std::string& s) {
   return out + "\"";
 }
 
-/// Runs the script gp twice (stem.png, stem.svg at width x height); on success removes the
-/// scratch files (data, script, log), on failure keeps them and names the log.
-void render(const std::string& what, const std::string& gp, const std::string& stem, int width,
-            int height, const std::vector<std::string>& scratch) {
+void renderGnuplot(const std::string& what, const std::string& gp, const std::string& stem,
+                   int width, int height, const std::vector<std::string>& scratch) {
   const std::string size = fmt::format(" size {},{} font 'Sans,11'; set output '", width, height);
   const std::string cmd =
       fmt::format("gnuplot -e {} {} && gnuplot -e {} {}",
-                  quoted("set terminal pngcairo" + size + stem + ".png'"), quoted(gp),
-                  quoted("set terminal svg" + size + stem + ".svg'"), quoted(gp));
+                  gnuplotQuoted("set terminal pngcairo" + size + stem + ".png'"), gnuplotQuoted(gp),
+                  gnuplotQuoted("set terminal svg" + size + stem + ".svg'"), gnuplotQuoted(gp));
   const std::string log = stem + ".gnuplot.log";
-  const int rc = std::system((cmd + " 2>" + quoted(log)).c_str());
+  const int rc = std::system((cmd + " 2>" + gnuplotQuoted(log)).c_str());
   if (rc != 0)
     throw Error(fmt::format(
         "{}: gnuplot failed (exit {}); see {} (is gnuplot installed? scripts/install-deps.sh "
@@ -44,8 +40,6 @@ void render(const std::string& what, const std::string& gp, const std::string& s
   std::filesystem::remove(gp, ec);
   std::filesystem::remove(log, ec);
 }
-
-}  // namespace
 
 void contourMap(const RobotModel& model, const GridResult& grid, int c, const std::string& stem,
                 const MapOptions& o) {
@@ -76,7 +70,7 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
         const Block& b = model.blocks()[static_cast<size_t>(cb.exit.block)];
         e += b.guide.position(b.home);
       }
-      ex << e.x() * 1e3 << ' ' << e.y() * 1e3 << ' ' << quoted(cb.name) << '\n';
+      ex << e.x() * 1e3 << ' ' << e.y() * 1e3 << ' ' << gnuplotQuoted(cb.name) << '\n';
     }
   }
   const bool angular =
@@ -87,9 +81,9 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
   std::ofstream s(gp);
   // NaN (outside the region, index undefined) stays a number: image pixels are then left blank.
   s << "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
-    << "set xlabel " << quoted(xl) << "\nset ylabel " << quoted(yl) << "\n"
-    << "set title " << quoted(o.title) << " noenhanced\n"
-    << "set cblabel " << quoted(o.label) << " noenhanced\n"
+    << "set xlabel " << gnuplotQuoted(xl) << "\nset ylabel " << gnuplotQuoted(yl) << "\n"
+    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n"
+    << "set cblabel " << gnuplotQuoted(o.label) << " noenhanced\n"
     << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
        "'#a50026')\n"
     << (o.colour_range[0] < o.colour_range[1]
@@ -100,7 +94,7 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
                          : fmt::format("discrete {}", fmt::join(o.levels, ",")))
     << "\nset cntrlabel onecolor font ',8' start 5 interval 40\n"
     << "unset surface\nset view map\n"
-    << "set table " << quoted(stem + ".contours.dat") << "\nsplot " << quoted(dat)
+    << "set table " << gnuplotQuoted(stem + ".contours.dat") << "\nsplot " << gnuplotQuoted(dat)
     << " using 1:2:3 with lines\nunset table\n"
     << "unset contour\n";
   if (o.reference_radius > 0)
@@ -116,13 +110,14 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     << "set yrange [" << g.coordinate(1, 0) * 1e3 << ":" << g.coordinate(1, g.points[1] - 1) * 1e3
     << "]\n"
     << "set offsets 0,0,0,0\n"
-    << "plot " << quoted(dat) << " using 1:2:3 with image, " << quoted(stem + ".contours.dat")
-    << " using 1:2 with lines lc rgb 'black' lw 1, " << quoted(stem + ".contours.dat")
-    << " using 1:2:3 every 60 with labels font ',7' textcolor rgb 'black', " << quoted(exits)
-    << " using 1:2 with points pt 7 ps 1.2 lc rgb 'black', " << quoted(exits)
+    << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image, "
+    << gnuplotQuoted(stem + ".contours.dat") << " using 1:2 with lines lc rgb 'black' lw 1, "
+    << gnuplotQuoted(stem + ".contours.dat")
+    << " using 1:2:3 every 60 with labels font ',7' textcolor rgb 'black', " << gnuplotQuoted(exits)
+    << " using 1:2 with points pt 7 ps 1.2 lc rgb 'black', " << gnuplotQuoted(exits)
     << " using 1:2:3 with labels offset 1.2,0.8 font ',8' noenhanced\n";
   s.close();
-  render("contour map", gp, stem, 900, 800, {dat, exits, stem + ".contours.dat"});
+  renderGnuplot("contour map", gp, stem, 900, 800, {dat, exits, stem + ".contours.dat"});
 }
 
 }  // namespace cablekit::cli
@@ -151,9 +146,9 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
   }
   std::ofstream s(gp);
   s << "set key " << o.key << " box opaque\nset grid lc rgb '#bbbbbb' lw 0.5\n"
-    << "set xlabel " << quoted(o.xlabel) << " noenhanced\n"
-    << "set ylabel " << quoted(o.ylabel) << " noenhanced\n"
-    << "set title " << quoted(o.title) << " noenhanced\n";
+    << "set xlabel " << gnuplotQuoted(o.xlabel) << " noenhanced\n"
+    << "set ylabel " << gnuplotQuoted(o.ylabel) << " noenhanced\n"
+    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n";
   if (o.xrange[0] != o.xrange[1]) s << "set xrange [" << o.xrange[0] << ":" << o.xrange[1] << "]\n";
   if (o.yrange[0] != o.yrange[1]) s << "set yrange [" << o.yrange[0] << ":" << o.yrange[1] << "]\n";
   const std::array<const char*, 6> colours{"#1f4e9c", "#c0392b", "#2e8b57",
@@ -171,12 +166,12 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
       style = fmt::format("with lines dt 2 lw 2 lc rgb '{}'", c);
     else
       style = fmt::format("with lines lw 2 lc rgb '{}'", c);
-    s << (i ? ", " : "") << quoted(dat) << " index " << i << " using 1:2 " << style << " title "
-      << quoted(l.title) << " noenhanced";
+    s << (i ? ", " : "") << gnuplotQuoted(dat) << " index " << i << " using 1:2 " << style
+      << " title " << gnuplotQuoted(l.title) << " noenhanced";
   }
   s << "\n";
   s.close();
-  render("line plot", gp, stem, 900, 650, {dat});
+  renderGnuplot("line plot", gp, stem, 900, 650, {dat});
 }
 
 }  // namespace cablekit::cli

@@ -23,6 +23,15 @@ struct MapOptions {
                                      0};  ///< Colour scale (values beyond saturate; auto if empty).
 };
 
+/// s in double quotes for a gnuplot script (inner quotes and backslashes escaped).
+std::string gnuplotQuoted(const std::string& s);
+
+/// Runs the gnuplot script gp twice, for `stem`.png and `stem`.svg at width x height pixels; on
+/// success removes gp, its log and the scratch files, on failure throws cablekit::Error naming
+/// `what` and the log (then kept).
+void renderGnuplot(const std::string& what, const std::string& gp, const std::string& stem,
+                   int width, int height, const std::vector<std::string>& scratch);
+
 /// Writes `stem`.png and `stem`.svg: channel c of a 2-D grid as colour with labelled contour lines,
 /// the frame's exit points (blocks at home) and the reference circle, axes in mm. Throws
 /// cablekit::Error when gnuplot fails or is missing (its script, data and log are then kept).
