@@ -1,0 +1,57 @@
+// The pose from the encoders: motor angles -> rest lengths -> stretched lengths under the last
+// tensions (elongation compensation, thesis 5.6.2, (5.21), (5.27)) -> forward kinematics (LM, or
+// the involute method of 5.6.1 with (5.22)). Real-time once built.
+#pragma once
+
+#include <string>
+
+#include "cablekit/control/drives.hpp"
+#include "cablekit/kinematics/forward.hpp"
+
+namespace cablekit {
+
+/// Which forward kinematics the estimator runs.
+enum class PoseEstimatorMethod {
+  LevenbergMarquardt,  ///< All cables, warm-started from the last pose (forward.hpp).
+  Involute,            ///< Thesis 5.6.1: the first two cables reeled on fixed pulleys (2T only).
+};
+
+/// Options of PoseEstimator.
+struct PoseEstimatorOptions {
+  PoseEstimatorMethod method = PoseEstimatorMethod::LevenbergMarquardt;
+  bool elongation_compensation = true;  ///< Stretch the rest lengths by the tensions (5.6.2).
+  ForwardOptions forward;               ///< For LevenbergMarquardt (cold_start is ignored).
+  InvoluteOptions involute;             ///< For Involute (tensions are set per call).
+  /// Empty when valid, otherwise what is wrong.
+  std::string validate() const;
+};
+
+/// Forward kinematics from motor angles; one per thread. The model and drives must outlive it.
+class PoseEstimator {
+ public:
+  /// Throws cablekit::Error on invalid options or when Involute has no usable cable pair.
+  PoseEstimator(const RobotModel& model, const DriveMap& drives,
+                const PoseEstimatorOptions& options = {});
+  /// Warm start for the next estimate (e.g. the home pose after calibration).
+  void reset(const Pose& x) noexcept;
+  /// Pose from motor angles q with cable tensions f (the commanded ones, thesis footnote 9; any
+  /// size-0 vector means zero) and blocks s. On success x is the new pose and the warm start.
+  ForwardStatus estimate(const CableVector& q, const CableVector& f, const BlockVector& s,
+                         Pose& x) noexcept;
+  /// Geometric cable lengths of the last estimate (m).
+  const CableVector& lengths() const { return lengths_; }
+  /// Result of the last forward kinematics.
+  const ForwardResult& result() const { return result_; }
+
+ private:
+  const RobotModel& model_;
+  const DriveMap& drives_;
+  PoseEstimatorOptions opt_;
+  ForwardWorkspace ws_;
+  ForwardResult result_;
+  CableVector lengths_;
+  Pose last_;
+  int a_ = -1, b_ = -1;
+};
+
+}  // namespace cablekit

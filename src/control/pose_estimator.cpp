@@ -1,0 +1,73 @@
+// Forward kinematics from motor angles with elongation compensation (pose_estimator.hpp).
+#include "cablekit/control/pose_estimator.hpp"
+
+#include "cablekit/error.hpp"
+#include "cablekit/kinematics/elongation.hpp"
+
+namespace cablekit {
+
+std::string PoseEstimatorOptions::validate() const {
+  if (const std::string e = forward.validate(); !e.empty()) return "forward: " + e;
+  if (involute.max_iterations < 1) return "involute.max_iterations must be >= 1";
+  if (!(involute.tolerance > 0)) return "involute.tolerance must be > 0";
+  return {};
+}
+
+PoseEstimator::PoseEstimator(const RobotModel& model, const DriveMap& drives,
+                             const PoseEstimatorOptions& options)
+    : model_(model), drives_(drives), opt_(options), ws_(model) {
+  if (const std::string e = opt_.validate(); !e.empty())
+    throw Error("PoseEstimator options for robot '" + model.name() + "': " + e);
+  if (drives.size() != model.numCables())
+    throw Error("PoseEstimator: the drive map does not belong to robot '" + model.name() + "'");
+  opt_.forward.cold_start = false;
+  if (opt_.method == PoseEstimatorMethod::Involute) {
+    const auto [a, b] = involuteCablePair(model);
+    if (a < 0)
+      throw Error(
+          "PoseEstimator: the involute method (thesis 5.6.1) needs a planar point robot "
+          "with two cables reeled on fixed pulleys; robot '" +
+          model.name() + "' has none: use PoseEstimatorMethod::LevenbergMarquardt");
+    a_ = a, b_ = b;
+  }
+  lengths_.setZero(model.numCables());
+  last_ = model.home();
+  result_.pose = last_;
+}
+
+void PoseEstimator::reset(const Pose& x) noexcept {
+  if (x.size() == model_.dof() && x.allFinite()) last_ = x;
+}
+
+ForwardStatus PoseEstimator::estimate(const CableVector& q, const CableVector& f,
+                                      const BlockVector& s, Pose& x) noexcept {
+  const int n = model_.numCables();
+  if (q.size() != n || (f.size() != 0 && f.size() != n) || !q.allFinite() ||
+      (f.size() == n && !f.allFinite())) {
+    result_.status = ForwardStatus::InvalidInput;
+    x = last_;
+    return result_.status;
+  }
+  const bool stretch = opt_.elongation_compensation && f.size() == n;
+  for (int i = 0; i < n; ++i) {
+    const double l0 = drives_.restLength(i, q[i]);
+    const double fi = stretch ? f[i] : 0.0;
+    lengths_[i] = totalLength(model_.cable(i), l0, fi);  // (5.21), (5.27)
+  }
+  if (opt_.method == PoseEstimatorMethod::Involute) {
+    InvoluteOptions io = opt_.involute;
+    io.tension_a = stretch ? f[a_] : 0.0;  // (5.22)
+    io.tension_b = stretch ? f[b_] : 0.0;
+    CableVector rest(n);
+    for (int i = 0; i < n; ++i) rest[i] = drives_.restLength(i, q[i]);
+    involuteForwardKinematics(model_, rest, a_, b_, io, result_);
+  } else {
+    forwardKinematics(model_, lengths_, s, last_, opt_.forward, ws_, result_);
+  }
+  const ForwardStatus st = result_.status;
+  if (st == ForwardStatus::Converged || st == ForwardStatus::Singular) last_ = result_.pose;
+  x = last_;
+  return st;
+}
+
+}  // namespace cablekit
