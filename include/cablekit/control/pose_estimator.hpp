@@ -20,8 +20,14 @@ enum class PoseEstimatorMethod {
 struct PoseEstimatorOptions {
   PoseEstimatorMethod method = PoseEstimatorMethod::LevenbergMarquardt;
   bool elongation_compensation = true;  ///< Stretch the rest lengths by the tensions (5.6.2).
-  ForwardOptions forward;               ///< For LevenbergMarquardt (cold_start is ignored).
-  InvoluteOptions involute;             ///< For Involute (tensions are set per call).
+  /// For LevenbergMarquardt (cold_start is ignored). Default accept_residual 1 mm RMS: measured
+  /// lengths of a redundant robot never agree exactly (elasticity laws, encoder counts).
+  ForwardOptions forward = [] {
+    ForwardOptions o;
+    o.accept_residual = 1e-3;
+    return o;
+  }();
+  InvoluteOptions involute;  ///< For Involute (tensions are set per call).
   /// Empty when valid, otherwise what is wrong.
   std::string validate() const;
 };
