@@ -1,7 +1,14 @@
 // Umbrella header: the whole public API of cablekit.
 #pragma once
 
+#include "cablekit/control/block_control.hpp"
+#include "cablekit/control/drives.hpp"
+#include "cablekit/control/ellipse.hpp"
 #include "cablekit/control/exercises.hpp"
+#include "cablekit/control/force_control.hpp"
+#include "cablekit/control/force_field.hpp"
+#include "cablekit/control/joint_pid.hpp"
+#include "cablekit/control/pose_estimator.hpp"
 #include "cablekit/control/trajectory.hpp"
 #include "cablekit/design/adaptive.hpp"
 #include "cablekit/dynamics/platform.hpp"

@@ -266,3 +266,52 @@ TEST(NoHeap, DynamicsAndSimulatorStep) {
     EXPECT_TRUE(w.allFinite());
   }
 }
+
+// One cycle of every controller (thesis 5.6, Ennaiem Fig. 12): pose estimates, force fields,
+// tension distribution with scaling, block tracking and joint-space PID, 200 times.
+TEST(NoHeap, ControlCycles) {
+  const RobotModel m = loadRobot("sophia3");
+  const DriveMap d(m);
+  ForceController fc(m, d);
+  PoseEstimator lm(m, d);
+  PoseEstimatorOptions io;
+  io.method = PoseEstimatorMethod::Involute;
+  PoseEstimator inv(m, d, io);
+  EllipticalForceTunnel tunnel(ForceTunnelParameters{});
+  const VirtualWall wall;
+  BlockTracker bt(m);
+  const RobotModel e = loadRobot("ennaiem");
+  const DriveMap de(e);
+  JointControlOptions jo;
+  jo.gains.kp = 1.0, jo.gains.ki = 1.0, jo.gains.kd = 0.01, jo.gains.output_limit = 2.0;
+  JointPositionController jc(e, de, jo);
+  const Trajectory traj = figureEight();
+  Pose x = m.home();
+  ForceCommand cmd;
+  FieldOutput fo;
+  BlockVector s;
+  TrajectoryState ref;
+  JointCommand jcmd;
+  const CableVector q = CableVector::Zero(3), f = CableVector::Constant(3, 10.0);
+  const CableVector q4 = CableVector::Zero(4);
+  traj.evaluate(0.0, ref);
+  jc.cycle(ref, e.homeBlocks(), 0.0, q4, q4, 1e-3, jcmd);  // sizes the outputs once
+  fc.cycle(x, m.homeBlocks(), Wrench::Zero(2), 0.0, cmd);
+  double sum = 0;
+  const long n = countAllocations([&] {
+    for (int k = 0; k < 200; ++k) {
+      lm.estimate(q, f, m.homeBlocks(), x);
+      inv.estimate(q, f, m.homeBlocks(), x);
+      tunnel.startTask(Vec2(0, 0), Vec2(0.05, 0));
+      tunnel.update(1e-3, Vec2(x[0], x[1]), fo);
+      wall.evaluate(Vec2(-0.015, 0), Vec2::Zero(), fo);  // saturating: exercises the scaling
+      fc.cycle(x, m.homeBlocks(), planarForceWrench(m.motion(), fo.force), 0.3, cmd);
+      bt.cycle(x, 1e-3, s);
+      traj.evaluate(k * 1e-3, ref);
+      jc.cycle(ref, e.homeBlocks(), 0.0, q4, q4, 1e-3, jcmd);
+      sum += nearestPointOnEllipse(tunnel.ellipse(), Vec2(0.1, 0.1)).distance;
+    }
+  });
+  EXPECT_EQ(n, 0);
+  EXPECT_TRUE(std::isfinite(sum));
+}
