@@ -26,6 +26,8 @@ find_package(nlohmann_json 3.10 REQUIRED)
 find_package(CLI11 REQUIRED)
 find_package(fmt REQUIRED)
 find_package(Threads REQUIRED)
+# pagmo2 (Debian libpagmo-dev: package `pagmo`, target Pagmo::pagmo): the design optimisers.
+find_package(pagmo 2.18 REQUIRED)
 
 add_library(cablekit_warnings INTERFACE)
 target_compile_options(cablekit_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -41,10 +43,15 @@ include(GNUInstallDirs)
 set(CABLEKIT_INSTALL_DATA_DIR "${CMAKE_INSTALL_FULL_DATADIR}/cablekit")
 
 add_subdirectory(src)
+target_link_libraries(cablekit PRIVATE Pagmo::pagmo)
 add_subdirectory(apps)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)
+  # The allocation test compiles the library sources itself, the optimiser among them.
+  if(TARGET cablekit_alloc_tests)
+    target_link_libraries(cablekit_alloc_tests PRIVATE Pagmo::pagmo)
+  endif()
 endif()
 if(CABLEKIT_BUILD_BENCHMARKS)
   add_subdirectory(bench)

@@ -1,0 +1,502 @@
+// Task-based design evaluation (include/cablekit/design/task.hpp; docs/task-design.md).
+#include "cablekit/design/task.hpp"
+
+#include <fmt/format.h>
+
+#include <algorithm>
+#include <cmath>
+#include <limits>
+
+#include "cablekit/error.hpp"
+#include "cablekit/indices/indices.hpp"
+#include "cablekit/kinematics/inverse.hpp"
+#include "cablekit/statics/tension_distribution.hpp"
+
+namespace cablekit {
+
+namespace {
+
+constexpr double kInf = std::numeric_limits<double>::infinity();
+constexpr double kNaN = std::numeric_limits<double>::quiet_NaN();
+
+/// Signed cable-platform angle of Ennaiem (9) in the plane: acos(u . m / |m|), negative when
+/// `signedAngle` and u points to the side of the edge line where the platform centre lies.
+/// u: cable direction (platform -> frame), m: edge in the world, toCentre: centre - B.
+inline double cableAngle(double ux, double uy, double mx, double my, double cx, double cy,
+                         bool signedAngle) noexcept {
+  const double len = std::sqrt(mx * mx + my * my);
+  const double a = std::acos(std::clamp((ux * mx + uy * my) / len, -1.0, 1.0));  // (9)
+  if (!signedAngle) return a;
+  const double su = mx * uy - my * ux, sc = mx * cy - my * cx;
+  return su * sc > 0 ? -a : a;
+}
+
+/// Monotone key of the signed angle of (9) without acos: s (1 - cos alpha), s = -1 inside;
+/// m is a unit vector.
+inline double cableAngleKey(double ux, double uy, double mx, double my, double cx, double cy,
+                            bool signedAngle) noexcept {
+  const double c = std::clamp(ux * mx + uy * my, -1.0, 1.0);  // m of unit length
+  const double su = mx * uy - my * ux, sc = mx * cy - my * cx;
+  return signedAngle && su * sc > 0 ? c - 1.0 : 1.0 - c;
+}
+/// The signed angle of a key of cableAngleKey.
+inline double angleOfKey(double k) noexcept {
+  return k >= 0 ? std::acos(1.0 - k) : -std::acos(1.0 + k);
+}
+
+/// Accumulates the per-point values into an evaluation.
+struct Accumulator {
+  CableVector sum, peak, fmax;
+  double sumK = 0, sumJ = 0, minK = kInf, minJ = kInf;
+  double tmin = kInf, tmax = -kInf, ratio = 0, margin = kInf;
+  double amin = kInf;
+  int aminCable = -1, aminPoint = -1;
+  int tensionBad = 0, angleBad = 0, ikBad = 0, good = 0;
+
+  explicit Accumulator(const RobotModel& m) {
+    const int n = m.numCables();
+    sum.setZero(n), peak.setZero(n), fmax.resize(n);
+    for (int i = 0; i < n; ++i) fmax[i] = m.cable(i).f_max;
+  }
+  void tensions(const CableVector& f, bool feasible, double width) {
+    for (Eigen::Index i = 0; i < f.size(); ++i) {
+      sum[i] += f[i];
+      peak[i] = std::max(peak[i], f[i]);
+      tmin = std::min(tmin, f[i]);
+      tmax = std::max(tmax, f[i]);
+      ratio = std::max(ratio, f[i] / fmax[i]);
+    }
+    margin = std::min(margin, width);
+    if (!feasible) ++tensionBad;
+  }
+};
+
+/// Eigenvalue ratio lambda_min / lambda_max of a symmetric 3x3 matrix, by the trigonometric
+/// solution of the characteristic cubic: lambda = q + 2 p cos(phi + 2 pi k / 3), phi in [0, pi/3]
+/// (one acos; cos(phi + 2 pi / 3) = -cos(phi) / 2 - sqrt(3) sin(phi) / 2).
+inline double eigenRatio3(const Eigen::Matrix3d& S) noexcept {
+  const double off = S(0, 1) * S(0, 1) + S(0, 2) * S(0, 2) + S(1, 2) * S(1, 2);
+  const double q = S.trace() / 3.0;
+  const double d0 = S(0, 0) - q, d1 = S(1, 1) - q, d2 = S(2, 2) - q;
+  const double p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) / 6.0;
+  if (!(q > 0)) return 0.0;
+  if (p2 <= 1e-30 * q * q) return 1.0;  // isotropic
+  const double p = std::sqrt(p2);
+  // det((S - q I) / p) / 2
+  const double b01 = S(0, 1), b02 = S(0, 2), b12 = S(1, 2);
+  const double det =
+      d0 * (d1 * d2 - b12 * b12) - b01 * (b01 * d2 - b12 * b02) + b02 * (b01 * b12 - d1 * b02);
+  const double r = std::clamp(det / (2.0 * p2 * p), -1.0, 1.0);
+  const double phi = std::acos(r) / 3.0;
+  const double c = std::cos(phi), sn = std::sqrt(std::max(0.0, 1.0 - c * c));
+  const double lmax = q + 2.0 * p * c;
+  const double lmin = q + p * (-c - std::sqrt(3.0) * sn);
+  return lmax > 0 ? std::max(lmin, 0.0) / lmax : 0.0;
+}
+
+/// Eigenvalue ratio of a symmetric matrix of any size up to 6.
+inline double eigenRatio(const DofMatrix& S) noexcept {
+  if (S.rows() == 3) return eigenRatio3(Eigen::Matrix3d(S));
+  Eigen::SelfAdjointEigenSolver<DofMatrix> es(S, Eigen::EigenvaluesOnly);
+  const auto& ev = es.eigenvalues();
+  return ev[ev.size() - 1] > 0 ? std::max(ev[0], 0.0) / ev[ev.size() - 1] : 0.0;
+}
+
+}  // namespace
+
+std::string TaskOptions::validate() const {
+  if (!(alpha_lim >= 0 && alpha_lim < 1.6)) return "alpha_lim must be in [0, pi/2) rad";
+  double s = 0;
+  for (double b : weights) {
+    if (!(b >= 0 && b <= 1)) return "every weight beta must be in [0, 1]";
+    s += b;
+  }
+  if (std::abs(s - 1.0) > 1e-9) return fmt::format("the weights must sum to 1 (20), got {}", s);
+  if (!(penalty > 0) || !std::isfinite(penalty)) return "penalty psi must be positive";
+  if (!std::isfinite(characteristic_length)) return "characteristic_length must be finite";
+  if (external.size() > 0 && !external.allFinite()) return "external wrench must be finite";
+  return {};
+}
+
+TaskSamples taskSamples(const Trajectory& t) {
+  if (t.empty()) throw Error("task: the trajectory is empty");
+  TaskSamples s;
+  s.motion = t.motion();
+  const int n = t.size();
+  s.poses.reserve(static_cast<size_t>(n));
+  for (int j = 0; j < n; ++j) {
+    const Pose x = t.poses().col(j);
+    const Pose xd = t.velocities().col(j), xdd = t.accelerations().col(j);
+    Twist xi, a;
+    if (twistFromPoseRate(s.motion, x, xd, xi) != DynamicsStatus::Ok ||
+        twistRateFromPoseAcceleration(s.motion, x, xd, xdd, a) != DynamicsStatus::Ok)
+      throw Error(fmt::format("task: cannot form the twist at knot {} (t = {} s)", j,
+                              t.times()[static_cast<size_t>(j)]));
+    s.poses.push_back(x);
+    s.twists.push_back(xi);
+    s.twist_rates.push_back(a);
+    s.times.push_back(t.times()[static_cast<size_t>(j)]);
+    const double th = s.motion == MotionPattern::PlanarRigid ? x[2] : 0.0;
+    s.cos_theta.push_back(std::cos(th));
+    s.sin_theta.push_back(std::sin(th));
+  }
+  return s;
+}
+
+double platformRadius(const RobotModel& model) noexcept {
+  double r = 0;
+  for (const Cable& c : model.cables()) r = std::max(r, c.attachment.point.norm());
+  return r;
+}
+
+TaskEvaluator::TaskEvaluator(DesignFamily family, TaskSamples samples, TaskOptions options)
+    : family_(std::move(family)), samples_(std::move(samples)), options_(std::move(options)) {
+  if (const std::string v = options_.validate(); !v.empty()) throw Error("task options: " + v);
+  if (samples_.size() == 0) throw Error("task: no trajectory samples");
+  if (samples_.motion != family_.base.motion)
+    throw Error(fmt::format("task: the trajectory is {} but family '{}' is {}",
+                            shortName(samples_.motion), family_.name,
+                            shortName(family_.base.motion)));
+  const int d = cablekit::dof(samples_.motion);
+  if (options_.external.size() == 0) options_.external = Wrench::Zero(d);
+  if (options_.external.size() != d)
+    throw Error(fmt::format("task: external wrench has {} values, expected {}",
+                            options_.external.size(), d));
+}
+
+bool TaskEvaluator::fastPathApplies(const RobotModel& m) {
+  if (m.motion() != MotionPattern::PlanarRigid || m.numCables() != 4 || m.numBlocks() != 0)
+    return false;
+  for (const Cable& c : m.cables()) {
+    if (c.attachment.type != Attachment::Type::Point) return false;
+    if (c.exit.block >= 0) return false;
+    if (c.exit.type != FrameExit::Type::Eyelet && c.exit.type != FrameExit::Type::Pulley)
+      return false;
+  }
+  return true;
+}
+
+TaskEvaluation TaskEvaluator::evaluate(const Eigen::VectorXd& p) const {
+  return evaluate(family_.model(p));
+}
+
+TaskEvaluation TaskEvaluator::evaluate(const RobotModel& m) const {
+  return fastPathApplies(m) && options_.stiffness != StiffnessWeights::Model ? evaluateFast(m)
+                                                                             : evaluateGeneral(m);
+}
+
+// The planar fast path: 1R2T, 4 cables from fixed eyelets or pulleys to platform points. The same
+// equations as the general path written for fixed sizes: Ennaiem (2)-(4) tangents, (5) with the
+// planar mass matrix, (7) with the signed-minor null vector, (10)-(13) with closed-form 3x3
+// eigenvalues. Tested against evaluateGeneral (tests/test_design_task.cpp).
+TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
+  using Mat34 = Eigen::Matrix<double, 3, 4>;
+  using Vec4 = Eigen::Vector4d;
+  TaskEvaluation e;
+  Accumulator acc(model);
+  double P[4][2], b[4][2], rad[4], sig[4], fmin[4], fmax[4], mEdge[4][2], kConst[4];
+  bool check[4];
+  const UnitVectors edges = family_.collisionEdges(model.spec());
+  for (int i = 0; i < 4; ++i) {
+    const Cable& c = model.cable(i);
+    P[i][0] = c.exit.point.x(), P[i][1] = c.exit.point.y();
+    b[i][0] = c.attachment.point.x(), b[i][1] = c.attachment.point.y();
+    rad[i] = c.exit.type == FrameExit::Type::Pulley ? c.exit.radius : 0.0;
+    sig[i] = c.exit.axis.z() > 0 ? 1.0 : -1.0;  // counter-clockwise travel about +z: turn by +theta
+    fmin[i] = c.f_min, fmax[i] = c.f_max;
+    check[i] = edges.col(i).squaredNorm() > 0;
+    const double inv = check[i] ? 1.0 / edges.col(i).norm() : 0.0;  // |R m| = |m|
+    mEdge[i][0] = edges(0, i) * inv, mEdge[i][1] = edges(1, i) * inv;
+    kConst[i] = 1.0;
+  }
+  const double L =
+      options_.characteristic_length > 0 ? options_.characteristic_length : platformRadius(model);
+  const double invL = 1.0 / L;
+  const Platform& pl = model.platform();
+  const double mass = pl.mass, izz = pl.inertia(2, 2);
+  const Vec3 g = model.effectiveGravity();
+  const Vec3 com = pl.com;
+  const Wrench& wext = options_.external;
+  const bool dyn = options_.dynamics;
+  const bool centre = options_.tensions == TensionChoice::Centre;
+  const double keyLim = 1.0 - std::cos(options_.alpha_lim);
+  const int n = samples_.size();
+  for (int j = 0; j < n; ++j) {
+    const Pose& x = samples_.poses[static_cast<size_t>(j)];
+    const double cth = samples_.cos_theta[static_cast<size_t>(j)],
+                 sth = samples_.sin_theta[static_cast<size_t>(j)];
+    Mat34 A;
+    Vec4 k;
+    bool ok = true;
+    double worstAngle = kInf;
+    int worstCable = -1;
+    for (int i = 0; i < 4; ++i) {
+      const double rx = cth * b[i][0] - sth * b[i][1], ry = sth * b[i][0] + cth * b[i][1];
+      const double dx = P[i][0] - x[0] - rx, dy = P[i][1] - x[1] - ry;
+      const double D2 = dx * dx + dy * dy;
+      const double l2 = D2 - rad[i] * rad[i];
+      if (!(l2 > 1e-18)) {
+        ok = false;
+        break;
+      }
+      const double l = std::sqrt(l2);
+      // Ennaiem (2)-(4): n_i = Rot(sigma theta_i) d_i / D_i, sin theta = R_p / D, cos = L / D.
+      const double s = sig[i] * rad[i];
+      const double ux = (l * dx - s * dy) / D2, uy = (s * dx + l * dy) / D2;
+      A(0, i) = ux, A(1, i) = uy, A(2, i) = rx * uy - ry * ux;  // (6)
+      k[i] = options_.stiffness == StiffnessWeights::FreeLength ? 1.0 / l : kConst[i];
+      if (check[i]) {
+        const double mx = cth * mEdge[i][0] - sth * mEdge[i][1],
+                     my = sth * mEdge[i][0] + cth * mEdge[i][1];
+        const double a = cableAngleKey(ux, uy, mx, my, -rx, -ry, options_.signed_angle);
+        if (a < worstAngle) worstAngle = a, worstCable = i;
+      }
+    }
+    if (!ok) {
+      ++acc.ikBad, ++acc.tensionBad;
+      continue;
+    }
+    ++acc.good;
+    if (worstCable >= 0) {
+      if (worstAngle < acc.amin)
+        acc.amin = worstAngle, acc.aminCable = worstCable, acc.aminPoint = j;
+      if (!(worstAngle > keyLim)) ++acc.angleBad;  // (9): alpha_i > alpha_lim
+    }
+    // Ennaiem (5): w = M a + c - f_g - F_ext, planar, centre of mass r = R com.
+    Eigen::Vector3d w;
+    {
+      const double cx = cth * com.x() - sth * com.y(), cy = sth * com.x() + cth * com.y();
+      double ax = 0, ay = 0, al = 0, om = 0;
+      if (dyn) {
+        const Twist& a = samples_.twist_rates[static_cast<size_t>(j)];
+        ax = a[0], ay = a[1], al = a[2], om = samples_.twists[static_cast<size_t>(j)][2];
+      }
+      const double acx = ax - al * cy - om * om * cx, acy = ay + al * cx - om * om * cy;
+      const double fx = mass * (acx - g.x()), fy = mass * (acy - g.y());
+      w[0] = fx - wext[0];
+      w[1] = fy - wext[1];
+      w[2] = izz * al + (cx * fy - cy * fx) - wext[2];
+    }
+    // Ennaiem (7): T = A^+ w + lambda N, N the signed minors (A N = 0).
+    Vec4 N;
+    for (int s = 0; s < 4; ++s) {
+      Eigen::Matrix3d B;
+      for (int c = 0, q = 0; c < 4; ++c)
+        if (c != s) B.col(q++) = A.col(c);
+      N[s] = (s % 2 == 0 ? 1.0 : -1.0) * B.determinant();
+    }
+    const double nn = N.norm();
+    // A^+ w = A^T G^-1 w with G = A A^T; by Cauchy-Binet det G = |N|^2 (sum of squared minors).
+    const Eigen::Matrix3d G = A * A.transpose();
+    const double detG = nn * nn;
+    const bool regular = nn > 0 && detG > 1e-14 * G.trace() * G.trace() * G.trace();
+    if (regular) {
+      N /= nn;
+      if (N.sum() < 0) N = -N;
+    }
+    Eigen::Matrix3d adj;  // adjugate of the symmetric G
+    adj(0, 0) = G(1, 1) * G(2, 2) - G(1, 2) * G(1, 2);
+    adj(1, 1) = G(0, 0) * G(2, 2) - G(0, 2) * G(0, 2);
+    adj(2, 2) = G(0, 0) * G(1, 1) - G(0, 1) * G(0, 1);
+    adj(0, 1) = adj(1, 0) = G(0, 2) * G(1, 2) - G(0, 1) * G(2, 2);
+    adj(0, 2) = adj(2, 0) = G(0, 1) * G(1, 2) - G(0, 2) * G(1, 1);
+    adj(1, 2) = adj(2, 1) = G(0, 1) * G(0, 2) - G(0, 0) * G(1, 2);
+    const Vec4 tp = regular ? Vec4(A.transpose() * (adj * w) / detG) : Vec4::Zero();
+    double lo = regular ? -kInf : kInf, hi = regular ? kInf : -kInf;
+    for (int i = 0; i < 4; ++i) {  // (8)
+      if (std::abs(N[i]) > 1e-12) {
+        const double a = (fmin[i] - tp[i]) / N[i], bb = (fmax[i] - tp[i]) / N[i];
+        lo = std::max(lo, std::min(a, bb));
+        hi = std::min(hi, std::max(a, bb));
+      } else if (tp[i] < fmin[i] || tp[i] > fmax[i]) {
+        lo = kInf, hi = -kInf;
+      }
+    }
+    const bool feasible = lo <= hi;
+    double lambda;
+    if (!regular) {
+      lambda = 0.0;
+    } else if (!feasible) {
+      lambda = std::isfinite(lo) && std::isfinite(hi) ? 0.5 * (lo + hi) : 0.0;
+    } else if (!centre || !std::isfinite(lo) || !std::isfinite(hi)) {
+      lambda = std::clamp(0.0, lo, hi);
+    } else {
+      lambda = 0.5 * (lo + hi);
+    }
+    const Vec4 T = tp + lambda * N;
+    acc.tensions(CableVector(T), feasible, feasible ? (hi - lo) * N.cwiseAbs().minCoeff() : 0.0);
+    // (10)-(13): J_h = -A_bar^T with the rotational row of A divided by L.
+    Mat34 Ab = A;
+    Ab.row(2) *= invL;
+    const double dex = std::sqrt(eigenRatio3(Ab * Ab.transpose()));
+    const double stiff = eigenRatio3(Ab * k.asDiagonal() * Ab.transpose());
+    acc.sumJ += dex, acc.sumK += stiff;
+    acc.minJ = std::min(acc.minJ, dex), acc.minK = std::min(acc.minK, stiff);
+  }
+  e.points = n;
+  e.kinematics_failures = acc.ikBad;
+  e.tension_violations = acc.tensionBad;
+  e.angle_violations = acc.angleBad;
+  e.min_angle = acc.aminCable >= 0 ? angleOfKey(acc.amin) : kNaN;
+  e.min_angle_cable = acc.aminCable, e.min_angle_point = acc.aminPoint;
+  const double good = std::max(acc.good, 1);
+  e.mean_tension = acc.sum / good;
+  e.peak_tension = acc.peak;
+  e.min_tension = acc.tmin, e.max_tension = acc.tmax;
+  e.max_tension_ratio = acc.ratio;
+  e.min_tension_margin = acc.margin;
+  e.mean_dexterity = acc.sumJ / good, e.mean_stiffness_ratio = acc.sumK / good;
+  e.min_dexterity = acc.minJ, e.min_stiffness_ratio = acc.minK;
+  finish(model, e);
+  return e;
+}
+
+TaskEvaluation TaskEvaluator::evaluateGeneral(const RobotModel& model, TaskProfile* prof) const {
+  TaskEvaluation e;
+  Accumulator acc(model);
+  const int nc = model.numCables(), d = model.dof(), n = samples_.size();
+  KinematicsData kin(model);
+  const UnitVectors edges = family_.collisionEdges(model.spec());
+  CableVector fmin(nc), fmax(nc);
+  for (int i = 0; i < nc; ++i) fmin[i] = model.cable(i).f_min, fmax[i] = model.cable(i).f_max;
+  const double L =
+      options_.characteristic_length > 0 ? options_.characteristic_length : platformRadius(model);
+  const Vec3 g = model.effectiveGravity();
+  const Twist zero = Twist::Zero(d);
+  if (prof) {
+    prof->tensions.setZero(nc, n);
+    prof->stiffness.assign(static_cast<size_t>(n), kNaN);
+    prof->dexterity.assign(static_cast<size_t>(n), kNaN);
+    prof->min_angle.assign(static_cast<size_t>(n), kNaN);
+    prof->feasible.assign(static_cast<size_t>(n), 0);
+  }
+  NullSpaceResult ns;
+  MinimumNormResult mn;
+  for (int j = 0; j < n; ++j) {
+    const Pose& x = samples_.poses[static_cast<size_t>(j)];
+    if (inverseKinematics(model, x, kin, kStructure) != KinematicsStatus::Ok) {
+      ++acc.ikBad, ++acc.tensionBad;
+      continue;
+    }
+    ++acc.good;
+    // (9) for the cables with an edge.
+    double worst = kInf;
+    int worstCable = -1;
+    for (int i = 0; i < nc; ++i) {
+      if (edges.col(i).squaredNorm() == 0) continue;
+      const Vec3 m = kin.rotation * edges.col(i);
+      const Vec3 toCentre = Vec3(x[0], x[1], 0.0) - kin.attach_point.col(i);
+      const double a = cableAngle(kin.unit_vectors(0, i), kin.unit_vectors(1, i), m.x(), m.y(),
+                                  toCentre.x(), toCentre.y(), options_.signed_angle);
+      if (a < worst) worst = a, worstCable = i;
+    }
+    if (worstCable >= 0) {
+      if (worst < acc.amin) acc.amin = worst, acc.aminCable = worstCable, acc.aminPoint = j;
+      if (!(worst > options_.alpha_lim)) ++acc.angleBad;
+      if (prof) prof->min_angle[static_cast<size_t>(j)] = worst;
+    }
+    // (5): the wrench the cables must exert.
+    Wrench w;
+    const Twist& xi = options_.dynamics ? samples_.twists[static_cast<size_t>(j)] : zero;
+    const Twist& a = options_.dynamics ? samples_.twist_rates[static_cast<size_t>(j)] : zero;
+    if (inverseDynamics(model, kin, xi, a, g, options_.external, w) != DynamicsStatus::Ok) {
+      ++acc.tensionBad;
+      continue;
+    }
+    // (7)-(8).
+    const TensionResult* tr = nullptr;
+    double width = 0;
+    if (nc == d + 1) {
+      nullSpaceTensions(kin.A, w, fmin, fmax,
+                        options_.tensions == TensionChoice::Centre ? LambdaChoice::Centre
+                                                                   : LambdaChoice::MinimumNorm,
+                        ns);
+      tr = &ns;
+      if (ns.ok()) width = (ns.lambda_max - ns.lambda_min) * ns.null_vector.cwiseAbs().minCoeff();
+    } else if (options_.tensions == TensionChoice::Centre) {
+      nearestTensions(kin.A, w, fmin, fmax, 0.5 * (fmin + fmax), {}, mn);
+      tr = &mn;
+    } else {
+      minimumNormTensions(kin.A, w, fmin, fmax, {}, mn);
+      tr = &mn;
+    }
+    acc.tensions(tr->f, tr->ok(), width);
+    // (10)-(13).
+    double dex = 0;
+    dexterity(model, kin, {L}, dex);
+    StructureMatrix Ab;
+    normalizedStructureMatrix(model, kin, L, Ab);
+    CableVector k(nc);
+    if (options_.stiffness == StiffnessWeights::Model) {
+      cableStiffnesses(model, kin, {}, k);
+    } else {
+      for (int i = 0; i < nc; ++i)
+        k[i] = options_.stiffness == StiffnessWeights::FreeLength ? 1.0 / kin.free_length[i] : 1.0;
+    }
+    const DofMatrix K = Ab * k.asDiagonal() * Ab.transpose();
+    const double stiff = eigenRatio(K);
+    acc.sumJ += dex, acc.sumK += stiff;
+    acc.minJ = std::min(acc.minJ, dex), acc.minK = std::min(acc.minK, stiff);
+    if (prof) {
+      prof->tensions.col(j) = tr->f;
+      prof->stiffness[static_cast<size_t>(j)] = stiff;
+      prof->dexterity[static_cast<size_t>(j)] = dex;
+      prof->feasible[static_cast<size_t>(j)] = tr->ok() ? 1 : 0;
+    }
+  }
+  e.points = n;
+  e.kinematics_failures = acc.ikBad;
+  e.tension_violations = acc.tensionBad;
+  e.angle_violations = acc.angleBad;
+  e.min_angle = acc.aminCable >= 0 ? acc.amin : kNaN;
+  e.min_angle_cable = acc.aminCable, e.min_angle_point = acc.aminPoint;
+  const double good = std::max(acc.good, 1);
+  e.mean_tension = acc.sum / good;
+  e.peak_tension = acc.peak;
+  e.min_tension = acc.tmin, e.max_tension = acc.tmax;
+  e.max_tension_ratio = acc.ratio;
+  e.min_tension_margin = acc.margin;
+  e.mean_dexterity = acc.sumJ / good, e.mean_stiffness_ratio = acc.sumK / good;
+  e.min_dexterity = acc.minJ, e.min_stiffness_ratio = acc.minK;
+  finish(model, e);
+  return e;
+}
+
+void TaskEvaluator::finish(const RobotModel& model, TaskEvaluation& e) const {
+  const int nc = model.numCables();
+  // (11) both readings; (12), (13) from the means.
+  double cb = 0, cp = 0;
+  for (int i = 0; i < nc; ++i) {
+    cb += e.mean_tension[i] / model.cable(i).f_max;
+    cp += e.peak_tension[i] > 0 ? e.mean_tension[i] / e.peak_tension[i] : 1.0;
+  }
+  e.c1_bound = cb / nc, e.c1_per_cable_max = cp / nc;
+  e.c1 =
+      options_.c1_form == TensionCriterionForm::BoundNormalised ? e.c1_bound : e.c1_per_cable_max;
+  e.c2 = 1.0 - e.mean_stiffness_ratio;
+  e.c3 = 1.0 - e.mean_dexterity;
+  if (e.kinematics_failures == e.points) e.c1 = e.c2 = e.c3 = 1.0;  // nothing evaluated
+  // (17): exits on the frame boundary.
+  e.frame_violations = 0;
+  e.max_frame_distance = 0;
+  if (family_.frame.mode != FrameConstraint::Mode::None)
+    for (const Cable& c : model.cables()) {
+      const double dist = family_.frame.distance(c.exit.point);
+      e.max_frame_distance = std::max(e.max_frame_distance, dist);
+      if (dist > family_.frame.tolerance) ++e.frame_violations;
+    }
+  // (15)-(17): psi when violated, graded by the violating fraction.
+  const double psi = options_.penalty;
+  auto pen = [&](int bad, int of) {
+    if (bad == 0) return 0.0;
+    return options_.graded_penalty ? psi * (1.0 + static_cast<double>(bad) / of) : psi;
+  };
+  e.penalty_tension = pen(e.tension_violations, e.points);
+  e.penalty_angle = pen(e.angle_violations, e.points);
+  e.penalty_frame = pen(e.frame_violations, nc);
+  const auto& b = options_.weights;
+  e.weighted = b[0] * e.c1 + b[1] * e.c2 + b[2] * e.c3;  // (19)
+  e.objective = e.weighted + e.penalty_tension + e.penalty_angle + e.penalty_frame;
+}
+
+}  // namespace cablekit

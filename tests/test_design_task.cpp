@@ -1,0 +1,302 @@
+// Task-based design: families, evaluation along a trajectory, optimisers (docs/task-design.md).
+#include <fmt/format.h>
+#include <gtest/gtest.h>
+
+#include <algorithm>
+#include <cmath>
+#include <cstdio>
+#include <numbers>
+#include <random>
+
+#include "cablekit/cablekit.hpp"
+#include "cablekit/design/family.hpp"
+#include "cablekit/design/task.hpp"
+#include "support.hpp"
+
+namespace cablekit {
+namespace {
+
+constexpr double kPi = std::numbers::pi;
+
+Eigen::VectorXd paperDesign() {  // Ennaiem Table 3, I*
+  Eigen::VectorXd p(9);
+  p << -0.375, -0.39, 0.375, -0.26, 0.375, 0.18, -0.375, 0.39, 0.1;
+  return p;
+}
+
+std::string errorOf(const std::string& yaml) {
+  try {
+    loadDesignFamilyFromString(yaml, "fam.yaml");
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return "";
+}
+
+TEST(DesignFamily, EnnaiemFamilyHasTable2BoundsAndMapsTheDesignVector) {
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  ASSERT_EQ(f.size(), 9);
+  const double lo[] = {-0.375, -0.385, 0, -0.385, 0, 0, -0.375, 0, 0.1};
+  const double hi[] = {0, 0, 0.375, 0, 0.375, 0.385, 0, 0.385, 0.15};
+  for (int i = 0; i < 9; ++i) {
+    EXPECT_NEAR(f.lowerBounds()[i], lo[i], 1e-15) << f.parameters[i].name;
+    EXPECT_NEAR(f.upperBounds()[i], hi[i], 1e-15) << f.parameters[i].name;
+  }
+  // A design on the frame: the pulley centres and the square of side c, B1 upper left.
+  Eigen::VectorXd p(9);
+  p << -0.375, -0.2, 0.1, -0.385, 0.375, 0.3, -0.2, 0.385, 0.12;
+  const RobotModel m = f.model(p);
+  EXPECT_EQ(m.cable(0).exit.point, Vec3(-0.375, -0.2, 0));
+  EXPECT_EQ(m.cable(1).exit.point, Vec3(0.1, -0.385, 0));
+  EXPECT_EQ(m.cable(0).attachment.point, Vec3(-0.06, 0.06, 0));
+  EXPECT_EQ(m.cable(1).attachment.point, Vec3(0.06, 0.06, 0));
+  EXPECT_EQ(m.cable(2).attachment.point, Vec3(0.06, -0.06, 0));
+  EXPECT_EQ(m.cable(3).attachment.point, Vec3(-0.06, -0.06, 0));
+  EXPECT_NEAR(m.platform().inertia(2, 2), 0.5 * 0.12 * 0.12 / 6, 1e-15);  // uniform plate
+  EXPECT_EQ(m.platform().mass, 0.5);                                      // Table 1
+  EXPECT_NEAR(m.cable(0).exit.radius, 0.037, 1e-15);
+  EXPECT_EQ(m.cable(3).f_min, 0.5);
+  EXPECT_EQ(m.cable(3).f_max, 15);
+  // Round trip: the parameters read back from the model.
+  EXPECT_LT((f.parametersOf(m.spec()) - p).norm(), 1e-15);
+  // (17) by projection: a1 = -0.3, b1 = -0.38 is nearest to the bottom edge.
+  Eigen::VectorXd q = p;
+  q[0] = -0.3, q[1] = -0.38;
+  const Eigen::VectorXd r = f.repaired(q);
+  EXPECT_NEAR(r[0], -0.3, 1e-15);
+  EXPECT_NEAR(r[1], -0.385, 1e-15);
+  // The paper's I* has b1 = -0.39, outside the frame: clamped onto its corner.
+  const Eigen::VectorXd s = f.repaired(paperDesign());
+  EXPECT_NEAR(s[1], -0.385, 1e-15);
+  EXPECT_NEAR(s[7], 0.385, 1e-15);
+  // Collision edges of (9): m1 = B1B4 (down the left side), m2 = B2B3.
+  const UnitVectors e = f.collisionEdges(m.spec());
+  EXPECT_LT((e.col(0) - Vec3(0, -0.12, 0)).norm(), 1e-15);
+  EXPECT_LT((e.col(1) - Vec3(0, -0.12, 0)).norm(), 1e-15);
+  EXPECT_LT((e.col(2) + e.col(1)).norm(), 1e-15);
+  EXPECT_LT((e.col(3) + e.col(0)).norm(), 1e-15);
+}
+
+TEST(DesignFamily, ErrorsNameFileLineColumnAndKey) {
+  const std::string head = "name: f\nrobot: ennaiem\n";
+  std::string e = errorOf(head +
+                          "parameters:\n  - {name: a, bounds: [0, 1], drives: [{quantity: "
+                          "exits, cable: c1, component: x}]}\n");
+  EXPECT_NE(e.find("fam.yaml:4:51: key 'parameters[0].drives[0].quantity'"), std::string::npos)
+      << e;
+  EXPECT_NE(e.find("did you mean 'exit'"), std::string::npos) << e;
+  e = errorOf(head +
+              "parameters:\n  - {name: a, bounds: [0, 1], drives: [{quantity: exit, "
+              "cable: c9, component: x}]}\n");
+  EXPECT_NE(e.find("no cable 'c9'"), std::string::npos) << e;
+  e = errorOf(head +
+              "parameters:\n  - {name: a, bounds: [1, 0], drives: [{quantity: exit, "
+              "cable: c1, component: x}]}\n");
+  EXPECT_NE(e.find("must be below upper"), std::string::npos) << e;
+  e = errorOf(head + "paramters: []\n");
+  EXPECT_NE(e.find("fam.yaml:3:1: key 'paramters'"), std::string::npos) << e;
+  e = errorOf(head +
+              "parameters:\n  - {name: a, bounds: [0, 1], drives: [{quantity: exit, "
+              "cable: c1, component: z}]}\n");
+  EXPECT_NE(e.find("no z component"), std::string::npos) << e;
+}
+
+TEST(DesignFamily, RobotYamlRoundTripsEveryBuiltInRobot) {
+  std::mt19937_64 rng(7);
+  for (const std::string& name : builtinRobotNames()) {
+    const RobotModel a = loadRobot(name);
+    const RobotModel b = loadRobotFromString(robotYaml(a), name + ".yaml");
+    ASSERT_EQ(b.numCables(), a.numCables()) << name;
+    EXPECT_EQ(b.platform().mass, a.platform().mass) << name;
+    KinematicsData da(a), db(b);
+    for (int k = 0; k < 20; ++k) {
+      const Pose x = test::randomPose(a, rng, 0.8);
+      const BlockVector s = test::randomBlocks(a, rng);
+      const auto sa = inverseKinematics(a, x, s, da), sb = inverseKinematics(b, x, s, db);
+      ASSERT_EQ(sa, sb) << name;
+      if (sa != KinematicsStatus::Ok) continue;
+      EXPECT_LT((da.length - db.length).cwiseAbs().maxCoeff(), 1e-12) << name;
+      EXPECT_LT((da.A - db.A).cwiseAbs().maxCoeff(), 1e-12) << name;
+    }
+  }
+}
+
+/// Trajectory holding pose x for one second (two knots, zero rates).
+Trajectory holdAt(const Pose& x, int knots = 2) {
+  std::vector<double> t;
+  Eigen::MatrixXd q(x.size(), knots), z = Eigen::MatrixXd::Zero(x.size(), knots);
+  for (int j = 0; j < knots; ++j) t.push_back(j), q.col(j) = x;
+  return Trajectory(MotionPattern::PlanarRigid, t, q, z, z);
+}
+
+TEST(TaskEvaluation, ClosedFormsOnAFourFoldSymmetricRobot) {
+  // Eyelets at the corners (+-H, +-H); attachments at radius rho turned by +-delta (alternating)
+  // from the eyelet directions. Mirror symmetry about x and y: A A^T = diag(4 ux^2, 4 uy^2,
+  // 4 m^2) with u, m of cable 1 (m = (B x u)_z); A (1,1,1,1) = 0, so at zero wrench the
+  // minimum-norm tensions all equal T_min.
+  const double H = 0.4, rho = 0.07, delta = 0.5, L = rho;  // platform radius = rho
+  std::string y =
+      "name: sym\nmotion: planar_rigid\nplatform: {mass: 0.5, inertia: [0, 0, 0.001]}\n"
+      "workspace: {min: [-0.1, -0.1, -0.5], max: [0.1, 0.1, 0.5]}\ndefaults: {f_min: 1, f_max: "
+      "20}\ncables:\n";
+  for (int i = 0; i < 4; ++i) {
+    const double phi = kPi / 4 + i * kPi / 2;
+    y += fmt::format(
+        "  - {{name: c{}, exit: {{type: eyelet, point: [{}, {}]}}, attachment: {{point: [{}, "
+        "{}]}}}}\n",
+        i + 1, H * std::sqrt(2.0) * std::cos(phi), H * std::sqrt(2.0) * std::sin(phi),
+        rho * std::cos(phi + (i % 2 ? -delta : delta)),
+        rho * std::sin(phi + (i % 2 ? -delta : delta)));
+  }
+  const RobotModel r = loadRobotFromString(y, "sym.yaml");
+  const std::string fam =
+      "name: sym\nrobot: ROBOT\nparameters:\n  - {name: a, bounds: [0, 1], drives: [{quantity: "
+      "ea, scale: 1}]}\n";
+  // The family needs its robot as a file: write it beside the test's scratch files.
+  const std::string dir = ::testing::TempDir();
+  {
+    std::FILE* fp = std::fopen((dir + "/sym.yaml").c_str(), "w");
+    std::fputs(y.c_str(), fp);
+    std::fclose(fp);
+  }
+  std::string famText = fam;
+  famText.replace(famText.find("ROBOT"), 5, dir + "/sym.yaml");
+  const DesignFamily f = loadDesignFamilyFromString(famText);
+  TaskOptions o;
+  o.alpha_lim = 0;
+  const TaskEvaluator ev(f, taskSamples(holdAt(Pose::Zero(3))), o);
+  const TaskEvaluation e = ev.evaluate(r);
+  const Vec2 E(H, H), B(rho * std::cos(kPi / 4 + delta), rho * std::sin(kPi / 4 + delta));
+  const Vec2 u = (E - B).normalized();
+  const double m = B.x() * u.y() - B.y() * u.x();
+  const double eig[3] = {4 * u.x() * u.x(), 4 * u.y() * u.y(), 4 * m * m / (L * L)};
+  const double dex = std::sqrt(*std::min_element(eig, eig + 3) / *std::max_element(eig, eig + 3));
+  EXPECT_NEAR(e.c3, 1 - dex, 1e-12);
+  EXPECT_NEAR(e.c2, 1 - dex * dex, 1e-12);   // equal k_i = 1/L_i: K = k A A^T
+  EXPECT_NEAR(e.c1_bound, 1.0 / 20, 1e-12);  // all tensions at T_min
+  EXPECT_NEAR(e.c1_per_cable_max, 1.0, 1e-12);
+  EXPECT_EQ(e.tension_violations, 0);
+  EXPECT_NEAR(e.weighted, 0.45 * e.c1 + 0.45 * e.c2 + 0.1 * e.c3, 1e-15);
+  EXPECT_TRUE(TaskEvaluator::fastPathApplies(r));
+  const TaskEvaluation g = ev.evaluateGeneral(r);
+  EXPECT_NEAR(g.c2, e.c2, 1e-12);
+  EXPECT_NEAR(g.c3, e.c3, 1e-12);
+  // A tension bound below T_min + the wrench: (8) fails at every point; psi (1 + 1).
+  TaskOptions o2 = o;
+  o2.external = (Wrench(3) << 100, 0, 0).finished();
+  const TaskEvaluation h = TaskEvaluator(f, taskSamples(holdAt(Pose::Zero(3))), o2).evaluate(r);
+  EXPECT_EQ(h.tension_violations, 2);
+  EXPECT_NEAR(h.penalty_tension, 2 * o.penalty, 1e-12);
+  EXPECT_NEAR(h.objective, h.weighted + 2 * o.penalty, 1e-12);
+}
+
+TEST(TaskEvaluation, QuasiStaticTensionsMatchTheStaticsLayer) {
+  // Zero velocity and acceleration on a tilted table: the tensions are the minimum-norm solution
+  // of A T = -w_gravity (statics layer) at every sample.
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  const Trajectory tr = loadTrajectory("ennaiem_figure8");
+  TaskOptions o;
+  o.dynamics = false;
+  const TaskEvaluator ev(f, taskSamples(tr), o);
+  RobotSpec s = f.base;
+  s.plane_tilt = 0.3;  // 17 deg: in-plane weight 0.5 g sin(0.3)
+  const RobotModel m(s);
+  TaskProfile prof;
+  ev.evaluateGeneral(m, &prof);
+  KinematicsData kin(m);
+  CableVector lo = CableVector::Constant(4, 0.5), hi = CableVector::Constant(4, 15);
+  double worst = 0;
+  for (int j = 0; j < tr.size(); j += 10) {
+    ASSERT_EQ(inverseKinematics(m, tr.poses().col(j), kin), KinematicsStatus::Ok);
+    Wrench wg;
+    gravityWrench(m, kin.rotation, m.effectiveGravity(), wg);
+    MinimumNormResult r;
+    minimumNormTensions(kin.A, -wg, lo, hi, {}, r);
+    ASSERT_TRUE(r.ok());
+    worst = std::max(worst, (prof.tensions.col(j) - r.f).cwiseAbs().maxCoeff());
+  }
+  EXPECT_LT(worst, 1e-9);
+}
+
+TEST(TaskEvaluation, DynamicTensionsBalanceTheNewtonEulerWrench) {
+  // Ennaiem (5) by hand at every knot: A T = m a - m g (force), Izz alpha (moment, centred com).
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  const Trajectory tr = loadTrajectory("ennaiem_figure8");
+  const TaskEvaluator ev(f, taskSamples(tr), {});
+  const RobotModel m = f.model(f.repaired(paperDesign()));
+  TaskProfile prof;
+  ev.evaluateGeneral(m, &prof);
+  KinematicsData kin(m);
+  double worst = 0;
+  for (int j = 0; j < tr.size(); ++j) {
+    ASSERT_EQ(inverseKinematics(m, tr.poses().col(j), kin), KinematicsStatus::Ok);
+    const Eigen::Vector3d acc = tr.accelerations().col(j);
+    const Eigen::Vector3d w(0.5 * acc[0], 0.5 * acc[1], m.platform().inertia(2, 2) * acc[2]);
+    worst = std::max(worst, (kin.A * prof.tensions.col(j) - w).norm());
+  }
+  EXPECT_LT(worst, 1e-10);
+}
+
+TEST(TaskEvaluation, FastPathEqualsTheGeneralPath) {
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  const TaskEvaluator ev(f, taskSamples(loadTrajectory("ennaiem_figure8")), {});
+  std::mt19937_64 rng(3);
+  std::uniform_real_distribution<double> u(0, 1);
+  for (int k = 0; k < 30; ++k) {
+    Eigen::VectorXd p = f.lowerBounds();
+    for (int i = 0; i < 9; ++i) p[i] += u(rng) * (f.upperBounds()[i] - f.lowerBounds()[i]);
+    const RobotModel m = f.model(p);
+    ASSERT_TRUE(TaskEvaluator::fastPathApplies(m));
+    const TaskEvaluation a = ev.evaluate(m), b = ev.evaluateGeneral(m);
+    EXPECT_NEAR(a.c1, b.c1, 1e-10);
+    EXPECT_NEAR(a.c2, b.c2, 1e-10);
+    EXPECT_NEAR(a.c3, b.c3, 1e-10);
+    EXPECT_NEAR(a.objective, b.objective, 1e-9);
+    EXPECT_EQ(a.tension_violations, b.tension_violations);
+    EXPECT_EQ(a.angle_violations, b.angle_violations);
+    EXPECT_NEAR(a.min_angle, b.min_angle, 1e-10);
+    EXPECT_NEAR(a.max_tension, b.max_tension, 1e-11 * b.max_tension);
+  }
+}
+
+TEST(TaskEvaluation, AnglesAgreeWithTheIndicesLayer) {
+  // Unsigned (9) against cablePlatformAngles along the figure-eight.
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  const Trajectory tr = loadTrajectory("ennaiem_figure8");
+  TaskOptions o;
+  o.signed_angle = false;
+  const TaskEvaluator ev(f, taskSamples(tr), o);
+  const RobotModel m = loadRobot("ennaiem");
+  TaskProfile prof;
+  ev.evaluateGeneral(m, &prof);
+  KinematicsData kin(m);
+  const UnitVectors edges = f.collisionEdges(m.spec());
+  for (int j = 0; j < tr.size(); j += 7) {
+    ASSERT_EQ(inverseKinematics(m, tr.poses().col(j), kin), KinematicsStatus::Ok);
+    CableVector alpha;
+    EXPECT_NEAR(prof.min_angle[j], cablePlatformAngles(m, kin, edges, alpha), 1e-12);
+  }
+}
+
+TEST(TaskEvaluation, PaperDesignOnTheFigureEight) {
+  // Table 3: F = 0.35, C1 = 0.124, C2 = 0.588, C3 = 0.3 on the recorded task (not published);
+  // here on the built-in figure-eight. Printed for docs/task-design.md.
+  const DesignFamily f = loadDesignFamily("ennaiem");
+  const TaskEvaluator ev(f, taskSamples(loadTrajectory("ennaiem_figure8")), {});
+  const RobotModel m = loadRobot("ennaiem");  // I* as published (b1 = -0.39)
+  const TaskEvaluation e = ev.evaluate(m);
+  std::printf(
+      "I*: F %.4f (weighted %.4f) C1 %.4f (per-cable max %.4f) C2 %.4f C3 %.4f; violations "
+      "T %d alpha %d frame %d; T %.3f..%.3f N; min alpha %.2f deg (cable %d)\n",
+      e.objective, e.weighted, e.c1, e.c1_per_cable_max, e.c2, e.c3, e.tension_violations,
+      e.angle_violations, e.frame_violations, e.min_tension, e.max_tension, e.min_angle * 180 / kPi,
+      e.min_angle_cable + 1);
+  EXPECT_EQ(e.points, 331);
+  EXPECT_EQ(e.tension_violations, 0);
+  EXPECT_NEAR(e.c3, 0.3, 0.1);
+  EXPECT_NEAR(e.c2, 0.588, 0.15);
+  EXPECT_NEAR(e.c1, 0.124, 0.1);
+}
+
+}  // namespace
+}  // namespace cablekit
