@@ -10,6 +10,7 @@
 
 #include "cablekit/cablekit.hpp"
 #include "cablekit/design/family.hpp"
+#include "cablekit/design/optimize.hpp"
 #include "cablekit/design/task.hpp"
 #include "support.hpp"
 
@@ -296,6 +297,95 @@ TEST(TaskEvaluation, PaperDesignOnTheFigureEight) {
   EXPECT_NEAR(e.c3, 0.3, 0.1);
   EXPECT_NEAR(e.c2, 0.588, 0.15);
   EXPECT_NEAR(e.c1, 0.124, 0.1);
+}
+
+}  // namespace
+}  // namespace cablekit
+
+namespace cablekit {
+namespace {
+
+TaskEvaluator figureEightEvaluator() {
+  return TaskEvaluator(loadDesignFamily("ennaiem"), taskSamples(loadTrajectory("ennaiem_figure8")),
+                       {});
+}
+
+TEST(TaskOptimizer, PsoImprovesTheObjectiveWithinTheBoundsAndIsReproducible) {
+  const TaskEvaluator ev = figureEightEvaluator();
+  TaskOptimizeOptions o;
+  o.population = 12, o.generations = 6, o.block = 3, o.seed = 5, o.threads = 2;
+  const TaskOptimizeResult a = optimizeTask(ev, o);
+  ASSERT_EQ(a.history.size(), 3u);  // the initial population and two blocks
+  EXPECT_LE(a.history.back().best, a.history.front().best);
+  EXPECT_EQ(a.generations_done, 6);
+  const Eigen::VectorXd lo = ev.family().lowerBounds(), hi = ev.family().upperBounds();
+  for (Eigen::Index i = 0; i < a.population.rows(); ++i)
+    for (Eigen::Index k = 0; k < 9; ++k) {
+      EXPECT_GE(a.population(i, k), lo[k]);
+      EXPECT_LE(a.population(i, k), hi[k]);
+    }
+  EXPECT_NEAR(a.evaluation.objective, a.history.back().best, 1e-12);  // repair keeps F
+  // Same seed, one thread: the same designs.
+  o.threads = 1;
+  const TaskOptimizeResult b = optimizeTask(ev, o);
+  EXPECT_EQ((a.population - b.population).cwiseAbs().maxCoeff(), 0.0);
+  // Another seed: another run.
+  o.seed = 6;
+  EXPECT_GT((optimizeTask(ev, o).population - a.population).cwiseAbs().maxCoeff(), 0.0);
+}
+
+TEST(TaskOptimizer, StopAndResumeGiveTheUninterruptedRun) {
+  const TaskEvaluator ev = figureEightEvaluator();
+  TaskOptimizeOptions o;
+  o.population = 8, o.generations = 4, o.block = 2, o.seed = 9, o.threads = 2;
+  const TaskOptimizeResult full = optimizeTask(ev, o);
+  const std::string file = ::testing::TempDir() + "/cablekit_task_population.csv";
+  std::atomic<bool> stop{false};
+  o.checkpoint = file;
+  o.stop = &stop;
+  o.progress = [&](const TaskProgress& p) {
+    if (p.generation >= 2) stop = true;
+  };
+  const TaskOptimizeResult first = optimizeTask(ev, o);
+  EXPECT_EQ(first.status, TaskOptimizeStatus::Stopped);
+  EXPECT_EQ(first.generations_done, 2);
+  o.stop = nullptr, o.progress = {};
+  o.resume = file;
+  const TaskOptimizeResult rest = optimizeTask(ev, o);
+  EXPECT_EQ(rest.status, TaskOptimizeStatus::Finished);
+  EXPECT_EQ(rest.generations_done, 4);
+  EXPECT_EQ((rest.population - full.population).cwiseAbs().maxCoeff(), 0.0);
+  // A resume file of another seed is refused with the seed to use.
+  o.seed = 10;
+  try {
+    optimizeTask(ev, o);
+    ADD_FAILURE() << "no error";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("--seed 9"), std::string::npos) << e.what();
+  }
+}
+
+TEST(TaskOptimizer, Nsga2FrontIsNonDominatedAndFeasible) {
+  const TaskEvaluator ev = figureEightEvaluator();
+  TaskOptimizeOptions o;
+  o.algorithm = TaskAlgorithm::NSGA2;
+  o.population = 16, o.generations = 4, o.block = 2, o.seed = 3;
+  const TaskOptimizeResult r = optimizeTask(ev, o);
+  ASSERT_EQ(r.objectives.cols(), 3);
+  for (int i : r.front) {
+    EXPECT_LT(r.objectives(i, 0), ev.options().penalty);
+    for (int j : r.front) {
+      const bool dominates = (r.objectives.row(j).array() <= r.objectives.row(i).array()).all() &&
+                             (r.objectives.row(j).array() < r.objectives.row(i).array()).any();
+      EXPECT_FALSE(dominates) << j << " dominates " << i;
+    }
+  }
+  // Each objective of (14) is C_k + penalties of the design.
+  if (!r.front.empty()) {
+    const int i = r.front.front();
+    const TaskEvaluation e = ev.evaluate(Eigen::VectorXd(r.population.row(i).transpose()));
+    EXPECT_NEAR(r.objectives(i, 1), e.c2, 1e-12);
+  }
 }
 
 }  // namespace
