@@ -1,8 +1,11 @@
 // cablekit design adaptive: the adaptive-design theory of thesis ch. 3 (docs/adaptive-design.md).
+// cablekit design task: task-based design optimisation, Ennaiem et al. (docs/task-design.md).
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
+#include <atomic>
 #include <cmath>
+#include <csignal>
 #include <filesystem>
 #include <fstream>
 #include <nlohmann/json.hpp>
@@ -10,8 +13,13 @@
 #include <string>
 #include <vector>
 
+#include "cablekit/control/exercises.hpp"
 #include "cablekit/design/adaptive.hpp"
+#include "cablekit/design/family.hpp"
+#include "cablekit/design/optimize.hpp"
+#include "cablekit/design/task.hpp"
 #include "cablekit/error.hpp"
+#include "cablekit/model/load.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
@@ -357,6 +365,462 @@ int cmdAdaptive(const AdaptiveArgs& a) {
   return 0;
 }
 
+// --- design task --------------------------------------------------------------------------------
+
+/// Options of `design task`.
+struct TaskArgs {
+  std::string family = "ennaiem";
+  std::string exercise;  // default: the family's task.exercise
+  std::string evaluate;  // robot to evaluate instead of optimising
+  std::string algorithm = "pso";
+  std::string weights;  // "b1,b2,b3"; default: the family's task.weights
+  std::string c1 = "bound";
+  std::string out;
+  std::string checkpoint, resume;
+  unsigned seed = 1;
+  int population = 0;    // 0: the family's task.population
+  int generations = -1;  // -1: the family's task.generations
+  int threads = 0;
+  int block = 10;
+  bool pareto = false;
+  double map_step = 0;  // > 0: the weight map of Fig. 8
+  int map_generations = 50;
+  bool quasi_static = false;
+  bool json = false;
+  bool quiet = false;
+};
+
+std::atomic<bool> g_stop{false};
+extern "C" void onInterrupt(int) {
+  g_stop = true;
+}
+
+json evaluationJson(const TaskEvaluation& e) {
+  return {{"F", e.objective},
+          {"weighted", e.weighted},
+          {"C1", e.c1},
+          {"C2", e.c2},
+          {"C3", e.c3},
+          {"C1_bound", e.c1_bound},
+          {"C1_per_cable_max", e.c1_per_cable_max},
+          {"penalties", {e.penalty_tension, e.penalty_angle, e.penalty_frame}},
+          {"feasible", e.feasible()},
+          {"points", e.points},
+          {"tension_violations", e.tension_violations},
+          {"angle_violations", e.angle_violations},
+          {"frame_violations", e.frame_violations},
+          {"kinematics_failures", e.kinematics_failures},
+          {"min_tension", e.min_tension},
+          {"max_tension", e.max_tension},
+          {"max_tension_ratio", e.max_tension_ratio},
+          {"min_angle_deg", e.min_angle / kDeg},
+          {"min_angle_cable", e.min_angle_cable + 1},
+          {"max_frame_distance", e.max_frame_distance},
+          {"mean_stiffness_ratio", e.mean_stiffness_ratio},
+          {"mean_dexterity", e.mean_dexterity},
+          {"mean_tension", toJson(e.mean_tension)},
+          {"peak_tension", toJson(e.peak_tension)}};
+}
+
+/// The constraints that bind (or nearly): what limits the design.
+json bindingConstraints(const TaskEvaluator& ev, const Eigen::VectorXd& p,
+                        const TaskEvaluation& e) {
+  json b = json::array();
+  const DesignFamily& f = ev.family();
+  for (int i = 0; i < f.size(); ++i) {
+    const FamilyParameter& q = f.parameters[static_cast<size_t>(i)];
+    const double tol = 1e-6 * (q.upper - q.lower);
+    if (p[i] <= q.lower + tol)
+      b.push_back(fmt::format("{} at its lower bound {}", q.name, q.lower));
+    if (p[i] >= q.upper - tol)
+      b.push_back(fmt::format("{} at its upper bound {}", q.name, q.upper));
+  }
+  const double alim = ev.options().alpha_lim;
+  if (e.min_angle < alim + 2 * kDeg)
+    b.push_back(
+        fmt::format("(9) cable-platform angle: min {:.2f} deg (cable c{}, point {}) vs "
+                    "alpha_lim {:.1f} deg",
+                    e.min_angle / kDeg, e.min_angle_cable + 1, e.min_angle_point, alim / kDeg));
+  if (e.max_tension_ratio > 0.9)
+    b.push_back(fmt::format("(8) T_max: peak tension {:.3f} N = {:.0f}% of T_max", e.max_tension,
+                            100 * e.max_tension_ratio));
+  if (ev.options().tensions == TensionChoice::MinimumNorm)
+    b.push_back("(8) T_min: one cable at T_min at every point (minimum-norm tensions of (7))");
+  if (e.tension_violations)
+    b.push_back(fmt::format("(8) violated at {} points", e.tension_violations));
+  if (e.angle_violations) b.push_back(fmt::format("(9) violated at {} points", e.angle_violations));
+  if (e.frame_violations)
+    b.push_back(fmt::format("(17) {} pulleys off the frame (up to {:.1f} mm)", e.frame_violations,
+                            e.max_frame_distance * 1e3));
+  return b;
+}
+
+/// The design as a robot: workspace box widened to the exercise, pulley references opposite the
+/// tangent points met along it (so the wrap angle stays continuous).
+RobotModel designRobot(const TaskEvaluator& ev, const Eigen::VectorXd& p) {
+  RobotSpec s = ev.family().spec(p);
+  s.name = ev.family().name + "_task";
+  s.description =
+      fmt::format("task-based design of family '{}' (cablekit design task)", ev.family().name);
+  s.source = "cablekit design task, " + ev.family().source;
+  for (const Pose& x : ev.samples().poses) {
+    s.workspace_min = s.workspace_min.cwiseMin(x);
+    s.workspace_max = s.workspace_max.cwiseMax(x);
+  }
+  {
+    const RobotModel m(s);
+    KinematicsData kin(m);
+    std::vector<Vec3> mean(s.cables.size(), Vec3::Zero());
+    for (const Pose& x : ev.samples().poses)
+      if (inverseKinematics(m, x, kin, kStructure) == KinematicsStatus::Ok)
+        for (size_t i = 0; i < s.cables.size(); ++i)
+          mean[i] += (kin.exit_point.col(static_cast<Eigen::Index>(i)) - s.cables[i].exit.point)
+                         .normalized();
+    for (size_t i = 0; i < s.cables.size(); ++i)
+      if (s.cables[i].exit.type == FrameExit::Type::Pulley && mean[i].norm() > 0)
+        s.cables[i].exit.reference = -mean[i].normalized();
+  }
+  return RobotModel(std::move(s));
+}
+
+void writeRows(const std::string& path, const std::string& header,
+               const std::vector<std::vector<double>>& rows) {
+  std::ofstream f(path);
+  if (!f) throw Error("--out: cannot write " + path);
+  f << header << '\n';
+  for (const auto& r : rows) {
+    for (size_t i = 0; i < r.size(); ++i) f << (i ? "," : "") << fmt::format("{:.12g}", r[i]);
+    f << '\n';
+  }
+}
+
+int cmdTask(const TaskArgs& a) {
+  const DesignFamily family = loadDesignFamily(a.family);
+  // The family's task defaults (Ennaiem Table 1).
+  const FamilyTask& ft = family.task;
+  const std::string exercise = !a.exercise.empty() ? a.exercise : ft.exercise;
+  if (exercise.empty())
+    throw Error(fmt::format("--exercise: family '{}' names no exercise; give one", family.name));
+  TaskOptions to;
+  to.alpha_lim = ft.alpha_lim;
+  std::array<double, 3> w = ft.weights;
+  if (!a.weights.empty()) {
+    const auto v = parseList(a.weights, "--weights");
+    if (v.size() != 3) throw Error("--weights: expected beta1,beta2,beta3");
+    w = {v[0], v[1], v[2]};
+  }
+  to.weights = w;
+  if (a.c1 == "bound") {
+    to.c1_form = TensionCriterionForm::BoundNormalised;
+  } else if (a.c1 == "per-cable-max") {
+    to.c1_form = TensionCriterionForm::PerCableMax;
+  } else {
+    throw Error("--c1: expected 'bound' or 'per-cable-max', got '" + a.c1 + "'");
+  }
+  to.dynamics = !a.quasi_static;
+  if (const std::string v = to.validate(); !v.empty()) throw Error("--weights: " + v);
+  const Trajectory traj = loadTrajectory(exercise);
+  const TaskEvaluator ev(family, taskSamples(traj), to);
+
+  TaskOptimizeOptions oo;
+  oo.algorithm = parseTaskAlgorithm(a.algorithm);
+  oo.population = a.population > 0 ? a.population : ft.population;
+  oo.generations = a.generations >= 0 ? a.generations : ft.generations;
+  oo.seed = a.seed;
+  oo.threads = a.threads;
+  oo.block = a.block;
+  oo.weights = w;
+  oo.checkpoint = a.checkpoint;
+  oo.resume = a.resume;
+  oo.stop = &g_stop;
+  if (!a.quiet)
+    oo.progress = [](const TaskProgress& p) {
+      fmt::print(stderr,
+                 "gen {:>4}/{:<4} evals {:>7}  best {:.5f}  mean {:.4g}  feasible {:>3.0f}%{}  "
+                 "{:.1f} s\n",
+                 p.generation, p.generations, p.evaluations, p.best, p.mean,
+                 100 * p.feasible_fraction,
+                 p.front_size ? fmt::format("  front {}", p.front_size) : std::string(), p.seconds);
+    };
+  if (const std::string v = oo.validate(); !v.empty()) throw Error(v);
+  g_stop = false;
+  std::signal(SIGINT, onInterrupt);
+
+  json j = {{"family", family.name},
+            {"exercise", exercise},
+            {"points", ev.samples().size()},
+            {"weights", w},
+            {"c1", a.c1},
+            {"dynamics", to.dynamics},
+            {"parameters", json::array()}};
+  for (const auto& q : family.parameters)
+    j["parameters"].push_back({{"name", q.name}, {"lower", q.lower}, {"upper", q.upper}});
+  // The paper's own design for comparison (Ennaiem Table 3) when the family is Ennaiem's.
+  if (family.name == "ennaiem") {
+    const RobotModel star = loadRobot("ennaiem");
+    const TaskEvaluation e = ev.evaluate(star);
+    j["paper"] = {{"design", toJson(family.parametersOf(star.spec()))},
+                  {"table3", {{"F", 0.35}, {"C1", 0.124}, {"C2", 0.588}, {"C3", 0.3}}},
+                  {"evaluation", evaluationJson(e)}};
+  }
+
+  Eigen::VectorXd best;
+  TaskEvaluation be;
+  TaskOptimizeResult run;
+  const bool optimise = a.evaluate.empty();
+  if (!optimise) {
+    const RobotModel m = loadRobot(a.evaluate);
+    best = family.parametersOf(m.spec());
+    be = ev.evaluate(m);
+    j["evaluated"] = a.evaluate;
+  } else {
+    run = optimizeTask(ev, oo);
+    best = run.best;
+    be = run.evaluation;
+    j["algorithm"] = toString(oo.algorithm);
+    j["population"] = oo.population;
+    j["generations"] = run.generations_done;
+    j["seed"] = oo.seed;
+    j["status"] = run.status == TaskOptimizeStatus::Finished ? "finished" : "stopped";
+    j["message"] = run.message;
+    j["seconds"] = run.history.empty() ? 0.0 : run.history.back().seconds;
+  }
+  j["design"] = json::object();
+  for (int i = 0; i < family.size(); ++i)
+    j["design"][family.parameters[static_cast<size_t>(i)].name] = best[i];
+  j["evaluation"] = evaluationJson(be);
+  j["binding"] = bindingConstraints(ev, best, be);
+
+  // Pareto front of (14) (NSGA-II with the same population, generations and seed).
+  TaskOptimizeResult front;
+  if (a.pareto) {
+    TaskOptimizeOptions po = oo;
+    po.algorithm = TaskAlgorithm::NSGA2;
+    po.population = (oo.population + 3) / 4 * 4;
+    po.checkpoint.clear(), po.resume.clear();
+    if (!a.quiet) fmt::print(stderr, "Pareto front (14): NSGA-II\n");
+    front = optimizeTask(ev, po);
+    j["pareto"] = json::array();
+    for (int i : front.front)
+      j["pareto"].push_back(
+          {{"design", toJson(Eigen::VectorXd(front.population.row(i).transpose()))},
+           {"C", toJson(Eigen::VectorXd(front.objectives.row(i).transpose()))}});
+  }
+  std::vector<WeightMapPoint> map;
+  if (a.map_step > 0) {
+    TaskOptimizeOptions mo = oo;
+    mo.generations = a.map_generations;
+    mo.progress = {};
+    map = weightMap(ev, a.map_step, mo, [&](int k, int n) {
+      if (!a.quiet) fmt::print(stderr, "weight map: {}/{}\n", k, n);
+    });
+    j["weight_map"] = json::array();
+    for (const auto& c : map)
+      j["weight_map"].push_back({{"beta", c.weights},
+                                 {"F", c.objective},
+                                 {"C1", c.evaluation.c1},
+                                 {"C2", c.evaluation.c2},
+                                 {"C3", c.evaluation.c3},
+                                 {"feasible", c.evaluation.feasible()}});
+  }
+
+  if (!a.out.empty()) {
+    std::error_code ec;
+    std::filesystem::create_directories(a.out, ec);
+    if (ec) throw Error(fmt::format("--out: cannot create directory {}: {}", a.out, ec.message()));
+    const std::string dir = (std::filesystem::path(a.out) / "").string();
+    std::vector<std::string> files;
+    const RobotModel robot = designRobot(ev, best);
+    {
+      std::ofstream f(dir + "design.yaml");
+      f << "# " << robot.description() << "\n" << robotYaml(robot);
+      if (!f) throw Error("--out: cannot write " + dir + "design.yaml");
+      files.push_back(dir + "design.yaml");
+    }
+    if (optimise) {
+      std::vector<std::vector<double>> rows;
+      for (const auto& h : run.history)
+        rows.push_back({double(h.generation), double(h.evaluations), h.best, h.mean,
+                        h.feasible_fraction, double(h.front_size), h.seconds});
+      writeRows(dir + "history.csv",
+                "generation,evaluations,best,mean,feasible_fraction,front,seconds", rows);
+      files.push_back(dir + "history.csv");
+      LineSeries hs{"best F", {}, {}, "lines"};
+      for (const auto& h : run.history) hs.x.push_back(h.generation), hs.y.push_back(h.best);
+      LinePlotOptions o;
+      o.title = fmt::format("{} run: best F (19) per generation", toString(oo.algorithm));
+      o.xlabel = "generation";
+      o.ylabel = "F";
+      linePlot({hs}, dir + "history", o);
+      files.push_back(dir + "history.png"), files.push_back(dir + "history.svg");
+    }
+    // Fig. 9: tensions, stiffness and dexterity along the trajectory for the chosen design.
+    {
+      TaskProfile prof;
+      ev.evaluateGeneral(robot, &prof);
+      std::vector<std::vector<double>> rows;
+      const int n = ev.samples().size();
+      std::vector<LineSeries> ts;
+      for (int i = 0; i < robot.numCables(); ++i)
+        ts.push_back({"T" + std::to_string(i + 1), {}, {}, "lines"});
+      LineSeries ks{"stiffness lambda_min/lambda_max (12)", {}, {}, "lines"},
+          ds{"dexterity sigma_min/sigma_max (13)", {}, {}, "dashed"};
+      for (int jj = 0; jj < n; ++jj) {
+        const double time = ev.samples().times[static_cast<size_t>(jj)];
+        std::vector<double> r{double(jj), time};
+        for (int i = 0; i < robot.numCables(); ++i) {
+          r.push_back(prof.tensions(i, jj));
+          ts[static_cast<size_t>(i)].x.push_back(jj),
+              ts[static_cast<size_t>(i)].y.push_back(prof.tensions(i, jj));
+        }
+        r.push_back(prof.stiffness[static_cast<size_t>(jj)]);
+        r.push_back(prof.dexterity[static_cast<size_t>(jj)]);
+        r.push_back(prof.min_angle[static_cast<size_t>(jj)] / kDeg);
+        ks.x.push_back(jj), ks.y.push_back(prof.stiffness[static_cast<size_t>(jj)]);
+        ds.x.push_back(jj), ds.y.push_back(prof.dexterity[static_cast<size_t>(jj)]);
+        rows.push_back(r);
+      }
+      std::string header = "point,t";
+      for (int i = 0; i < robot.numCables(); ++i) header += fmt::format(",T{}", i + 1);
+      writeRows(dir + "profile.csv", header + ",stiffness_ratio,dexterity,min_angle_deg", rows);
+      files.push_back(dir + "profile.csv");
+      LinePlotOptions o;
+      o.title = "Fig. 9(a): cable tensions along the exercise (Ennaiem (7))";
+      o.xlabel = "trajectory point";
+      o.ylabel = "tension [N]";
+      linePlot(ts, dir + "fig9a_tensions", o);
+      o.title = "Fig. 9(b, c): stiffness ratio and dexterity along the exercise";
+      o.ylabel = "ratio";
+      o.yrange = {0, 1.05};
+      o.key = "bottom right";
+      linePlot({ks, ds}, dir + "fig9bc_stiffness_dexterity", o);
+      for (const char* s : {"fig9a_tensions", "fig9bc_stiffness_dexterity"})
+        files.push_back(dir + s + ".png"), files.push_back(dir + s + ".svg");
+    }
+    if (a.pareto) {
+      std::vector<std::vector<double>> rows;
+      LineSeries p12{"C1 vs C2", {}, {}, "points"}, p13{"C1 vs C3", {}, {}, "points"},
+          p32{"C3 vs C2", {}, {}, "points"};
+      for (int i : front.front) {
+        std::vector<double> r;
+        for (Eigen::Index k = 0; k < front.population.cols(); ++k)
+          r.push_back(front.population(i, k));
+        for (int k = 0; k < 3; ++k) r.push_back(front.objectives(i, k));
+        rows.push_back(r);
+        p12.x.push_back(front.objectives(i, 0)), p12.y.push_back(front.objectives(i, 1));
+        p13.x.push_back(front.objectives(i, 0)), p13.y.push_back(front.objectives(i, 2));
+        p32.x.push_back(front.objectives(i, 2)), p32.y.push_back(front.objectives(i, 1));
+      }
+      std::string header;
+      for (const auto& q : family.parameters) header += q.name + ",";
+      writeRows(dir + "pareto.csv", header + "C1,C2,C3", rows);
+      files.push_back(dir + "pareto.csv");
+      if (!front.front.empty()) {
+        LinePlotOptions o;
+        const std::array<std::tuple<LineSeries*, const char*, const char*, const char*>, 3> pr{
+            {{&p12, "fig7_c1_c2", "C1 (cable tension)", "C2 (elastic stiffness)"},
+             {&p13, "fig7_c1_c3", "C1 (cable tension)", "C3 (dexterity)"},
+             {&p32, "fig7_c3_c2", "C3 (dexterity)", "C2 (elastic stiffness)"}}};
+        for (const auto& [ser, stem, xl, yl] : pr) {
+          o.title = fmt::format("Fig. 7: Pareto front of (14), {} vs {}", yl, xl);
+          o.xlabel = xl, o.ylabel = yl;
+          linePlot({*ser}, dir + stem, o);
+          files.push_back(dir + stem + ".png"), files.push_back(dir + stem + ".svg");
+        }
+      }
+    }
+    if (!map.empty()) {
+      std::vector<std::vector<double>> rows;
+      for (const auto& c : map)
+        rows.push_back({c.weights[0], c.weights[1], c.weights[2], c.objective, c.evaluation.c1,
+                        c.evaluation.c2, c.evaluation.c3, c.evaluation.feasible() ? 1.0 : 0.0});
+      writeRows(dir + "weight_map.csv", "beta1,beta2,beta3,F,C1,C2,C3,feasible", rows);
+      files.push_back(dir + "weight_map.csv");
+      // Fig. 8 (a)-(d): one curve per beta2 against beta1.
+      const char* names[] = {"C1", "C2", "C3", "F"};
+      for (int q = 0; q < 4; ++q) {
+        std::vector<LineSeries> curves;
+        for (const auto& c : map) {
+          const std::string title = fmt::format("beta2 = {:.2f}", c.weights[1]);
+          auto it = std::find_if(curves.begin(), curves.end(),
+                                 [&](const LineSeries& l) { return l.title == title; });
+          if (it == curves.end()) curves.push_back({title, {}, {}, "lines"}), it = curves.end() - 1;
+          const double v = q == 0   ? c.evaluation.c1
+                           : q == 1 ? c.evaluation.c2
+                           : q == 2 ? c.evaluation.c3
+                                    : c.objective;
+          it->x.push_back(c.weights[0]), it->y.push_back(v);
+        }
+        LinePlotOptions o;
+        o.title = fmt::format(
+            "Fig. 8({}): {} of the PSO optimum against beta1 (beta3 = 1 - beta1 - beta2)",
+            char('a' + q), names[q]);
+        o.xlabel = "beta1";
+        o.ylabel = names[q];
+        o.xrange = {0, 1};
+        const std::string stem = fmt::format("fig8{}_{}", char('a' + q), names[q]);
+        linePlot(curves, dir + stem, o);
+        files.push_back(dir + stem + ".png"), files.push_back(dir + stem + ".svg");
+      }
+    }
+    j["files"] = files;
+    {
+      std::ofstream f(dir + "report.json");
+      f << j.dump(2) << '\n';
+    }
+  }
+
+  std::string txt;
+  txt += fmt::format(
+      "task-based design: family '{}', exercise '{}' ({} points), weights {}, C1 {}{}\n",
+      family.name, exercise, ev.samples().size(), fmt::join(w, "/"), a.c1,
+      to.dynamics ? "" : ", quasi-static");
+  if (optimise)
+    txt += fmt::format("{}: {}, seed {}\n", toString(oo.algorithm), run.message, oo.seed);
+  auto row = [&](const std::string& name, const Eigen::VectorXd& p, const TaskEvaluation& e) {
+    std::string d;
+    for (int i = 0; i < family.size(); ++i) d += fmt::format("{}{:.4f}", i ? ", " : "", p[i]);
+    return fmt::format(
+        "{:<12} [{}]\n{:<12} F {:.4f} (criteria {:.4f})  C1 {:.4f} (per-cable max {:.4f})  C2 "
+        "{:.4f}  C3 {:.4f}  {}\n",
+        name, d, "", e.objective, e.weighted, e.c1, e.c1_per_cable_max, e.c2, e.c3,
+        e.feasible() ? "feasible"
+                     : fmt::format("violates (8) at {} points, (9) at {}, (17) {} pulleys",
+                                   e.tension_violations, e.angle_violations, e.frame_violations));
+  };
+  txt += row(optimise ? "best design" : a.evaluate, best, be);
+  txt += fmt::format(
+      "{:<12} T {:.3f}..{:.3f} N, min alpha {:.2f} deg, mean stiffness ratio {:.3f}, mean "
+      "dexterity {:.3f}\n",
+      "", be.min_tension, be.max_tension, be.min_angle / kDeg, be.mean_stiffness_ratio,
+      be.mean_dexterity);
+  if (j.contains("paper")) {
+    const RobotModel star = loadRobot("ennaiem");
+    txt += row("paper I*", family.parametersOf(star.spec()), ev.evaluate(star));
+    txt += fmt::format("{:<12} Table 3: F 0.35  C1 0.124  C2 0.588  C3 0.3\n", "");
+  }
+  txt += "binding constraints:\n";
+  for (const auto& b : j["binding"]) txt += "  " + b.get<std::string>() + "\n";
+  if (a.pareto)
+    txt +=
+        fmt::format("Pareto front (14): {} feasible non-dominated designs\n", front.front.size());
+  if (!map.empty()) txt += fmt::format("weight map: {} PSO runs\n", map.size());
+  if (!a.out.empty()) {
+    const std::string dir = (std::filesystem::path(a.out) / "").string();
+    std::ofstream f(dir + "report.txt");
+    f << txt;
+    txt += fmt::format("wrote {}report.txt, {}\n", dir,
+                       fmt::join(j["files"].get<std::vector<std::string>>(), ", "));
+  }
+  std::signal(SIGINT, SIG_DFL);
+  if (a.json) {
+    printJson(j);
+  } else {
+    fmt::print("{}", txt);
+  }
+  return optimise && run.status == TaskOptimizeStatus::Stopped ? 130 : 0;
+}
+
 }  // namespace
 
 void addDesignCommands(CLI::App& app, int& rc) {
@@ -386,6 +850,43 @@ void addDesignCommands(CLI::App& app, int& rc) {
                        "3.2(b), 3.6(b)");
   adaptive->add_flag("--json", a->json, "print one JSON document");
   adaptive->callback([a, &rc] { rc = cmdAdaptive(*a); });
+
+  auto t = std::make_shared<TaskArgs>();
+  auto* task = design->add_subcommand(
+      "task",
+      "task-based design (Ennaiem et al.): optimise a design family along an exercise with PSO, "
+      "NSGA-II Pareto front and weight map; writes the design as a robot file");
+  task->add_option("--family", t->family,
+                   "design family: built-in name or .yaml (default ennaiem)");
+  task->add_option("--exercise", t->exercise,
+                   "trajectory: built-in exercise or file (default: the family's)");
+  task->add_option("--evaluate", t->evaluate,
+                   "evaluate this robot (name or .yaml) instead of optimising");
+  task->add_option("--algorithm", t->algorithm, "pso (default), nsga2, sade, sga");
+  task->add_option("--weights", t->weights,
+                   "beta1,beta2,beta3 of (19), sum 1 (default: the family's)");
+  task->add_option("--c1", t->c1,
+                   "reading of (11): bound (mean / T_max, default) or per-cable-max");
+  task->add_option("--seed", t->seed, "random seed (default 1): same seed, same result");
+  task->add_option("--population", t->population, "population size (default: the family's, 100)");
+  task->add_option("--generations", t->generations, "generations (default: the family's, 200)");
+  task->add_option("--threads", t->threads, "evaluation threads (default 0: every core)");
+  task->add_option("--block", t->block, "generations between progress lines and checkpoints (10)");
+  task->add_option("--checkpoint", t->checkpoint,
+                   "write the population to this file after every block");
+  task->add_option("--resume", t->resume, "continue from a population file of --checkpoint");
+  task->add_flag("--pareto", t->pareto, "also the Pareto front of (14) with NSGA-II (Figs 6-7)");
+  task->add_option("--weight-map", t->map_step,
+                   "also the weight map of Fig. 8 with this beta step (e.g. 0.1)");
+  task->add_option("--map-generations", t->map_generations,
+                   "PSO generations per weight-map cell (50)");
+  task->add_flag("--quasi-static", t->quasi_static,
+                 "tensions without the trajectory's velocities and accelerations");
+  task->add_option("--out", t->out,
+                   "directory for design.yaml, report.json/txt, history, Pareto, maps, Fig. 9");
+  task->add_flag("--json", t->json, "print one JSON document");
+  task->add_flag("--quiet", t->quiet, "no progress lines on stderr");
+  task->callback([t, &rc] { rc = cmdTask(*t); });
 }
 
 }  // namespace cablekit::cli

@@ -502,10 +502,24 @@ DesignFamily loadDesignFamilyFromString(const std::string& yaml, const std::stri
     }
   }
   if (const YAML::Node t = root["task"]) {
-    if (!t.IsMap()) ctx.fail(t, "task", "expected a mapping");
-    YAML::Emitter e;
-    e << t;
-    f.task_yaml = e.c_str();
+    checkKeys(ctx, t, "task",
+              {"exercise", "alpha_lim", "alpha_lim_deg", "weights", "population", "generations"});
+    if (t["exercise"]) f.task.exercise = text(ctx, t["exercise"], "task.exercise");
+    unitValue(ctx, t, "task", "alpha_lim", false, true, f.task.alpha_lim);
+    if (const YAML::Node w = t["weights"]) {
+      if (!w.IsSequence() || w.size() != 3) ctx.fail(w, "task.weights", "expected [b1, b2, b3]");
+      double sum = 0;
+      for (size_t k = 0; k < 3; ++k) sum += f.task.weights[k] = number(ctx, w[k], "task.weights");
+      if (std::abs(sum - 1) > 1e-9)
+        ctx.fail(w, "task.weights", fmt::format("must sum to 1 (Ennaiem (20)), got {}", sum));
+    }
+    for (const auto& [key, out] : {std::pair<std::string, int*>{"population", &f.task.population},
+                                   {"generations", &f.task.generations}})
+      if (t[key]) {
+        const double v = number(ctx, t[key], "task." + key);
+        if (v < 0 || v != std::floor(v)) ctx.fail(t[key], "task." + key, "expected a whole number");
+        *out = static_cast<int>(v);
+      }
   }
   // The base robot itself must be a valid design at the mid-point of the bounds.
   try {

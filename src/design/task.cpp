@@ -60,8 +60,11 @@ struct Accumulator {
   }
   void tensions(const CableVector& f, bool feasible, double width) {
     for (Eigen::Index i = 0; i < f.size(); ++i) {
-      sum[i] += f[i];
-      peak[i] = std::max(peak[i], f[i]);
+      // C1 sees the tensions within [0, T_max]: where (8) fails the distribution is not
+      // physical, the penalty (15) accounts for it, and C1 stays in [0, 1].
+      const double fc = std::clamp(f[i], 0.0, fmax[i]);
+      sum[i] += fc;
+      peak[i] = std::max(peak[i], fc);
       tmin = std::min(tmin, f[i]);
       tmax = std::max(tmax, f[i]);
       ratio = std::max(ratio, f[i] / fmax[i]);

@@ -3,6 +3,7 @@
 // docs/task-design.md, data/families/).
 #pragma once
 
+#include <array>
 #include <string>
 #include <vector>
 
@@ -64,6 +65,15 @@ struct FrameConstraint {
   Vec3 project(const Vec3& p) const noexcept;
 };
 
+/// Defaults of the task formulation from a family file's `task` section (Ennaiem Table 1).
+struct FamilyTask {
+  std::string exercise;  ///< Built-in exercise or file ("" = none).
+  double alpha_lim = 2.0 * 3.14159265358979323846 / 180.0;  ///< (9), rad.
+  std::array<double, 3> weights{0.45, 0.45, 0.1};           ///< beta of (19).
+  int population = 100;                                     ///< Table 1.
+  int generations = 200;
+};
+
 /// A design family (data/families/*.yaml): a base robot, fixed data, parameters, frame, edges.
 class DesignFamily {
  public:
@@ -76,8 +86,8 @@ class DesignFamily {
   FrameConstraint frame;
   /// Ennaiem (9): m_i = B_{edge[i]} - B_i for cable i (platform frame); -1: cable not checked.
   std::vector<int> collision_edge;
-  /// Defaults of the task formulation found in the file's `task` section (exercise, weights...).
-  std::string task_yaml;
+  /// Defaults of the task formulation (the file's `task` section).
+  FamilyTask task;
 
   /// Number of parameters.
   int size() const { return static_cast<int>(parameters.size()); }
