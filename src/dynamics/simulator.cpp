@@ -36,6 +36,26 @@ std::string SimulatorOptions::validate() const {
   if (!positiveFinite(drum_radius_if_unknown)) e << "drum_radius_if_unknown must be > 0 (m); ";
   if (!positiveFinite(winch_inertia_if_unknown))
     e << "winch_inertia_if_unknown must be > 0 (kg m^2); ";
+  if (!(brake_holding_torque > 0))
+    e << "brake_holding_torque must be > 0 (N m at the motor, may be infinite); ";
+  if (const std::string m = dc_motor.validate(); !m.empty()) e << "dc_motor: " << m << "; ";
+  std::string s = e.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+std::string DcMotor::validate() const {
+  std::ostringstream e;
+  if (!positiveFinite(supply_voltage)) e << "supply_voltage must be finite and > 0 (V); ";
+  if (!(std::isfinite(bridge_drop) && bridge_drop >= 0 && bridge_drop < supply_voltage))
+    e << "bridge_drop must be finite, >= 0 and below supply_voltage (V); ";
+  if (!positiveFinite(resistance)) e << "resistance must be finite and > 0 (ohm); ";
+  if (!(std::isfinite(inductance) && inductance >= 0))
+    e << "inductance must be finite and >= 0 (H); ";
+  if (!positiveFinite(torque_constant)) e << "torque_constant must be finite and > 0 (N m/A); ";
+  if (!positiveFinite(back_emf_constant))
+    e << "back_emf_constant must be finite and > 0 (V s/rad); ";
+  if (!(gear_efficiency > 0 && gear_efficiency <= 1)) e << "gear_efficiency must be in (0, 1]; ";
   std::string s = e.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -79,6 +99,13 @@ Simulator::Simulator(const RobotModel& model, SimulatorOptions options)
     spring_l0_[i] = c.spring ? c.spring->free_length : 0.0;
   }
   gravity_ = model.effectiveGravity();
+  // L_fit = h R / (exp(h R / L) - 1): implicit Euler with it decays the current by exactly
+  // exp(-h R / L) per step; 0 for L = 0 (and where exp overflows).
+  const DcMotor& dc = opt_.dc_motor;
+  if (dc.inductance > 0) {
+    const double x = opt_.time_step * dc.resistance / dc.inductance;
+    inductance_fit_ = x < 700 ? opt_.time_step * dc.resistance / std::expm1(x) : 0.0;
+  }
   if (inverseKinematics(model, model.home(), kin_, kLengthsOnly) != KinematicsStatus::Ok)
     throw Error("Simulator: inverse kinematics fails at the home pose of '" + model.name() + "'");
   for (int i = 0; i < n; ++i) l0_zero_[i] = kin_.length[i] - spring_l0_[i];
@@ -117,6 +144,7 @@ void Simulator::reset(const Pose& pose, const CableVector& f) {
   state_.twist.setZero(d);
   state_.motor_angle.resize(n);
   state_.motor_speed.setZero(n);
+  state_.motor_current.setZero(n);
   for (int i = 0; i < n; ++i) {
     // Inverse of the linear law l = l0 (1 + f/EA) + L0 + f/k_spring.
     const Cable& c = model_.cable(i);
@@ -128,22 +156,25 @@ void Simulator::reset(const Pose& pose, const CableVector& f) {
   if (!evaluate(state_, kin_, out_))
     throw Error("Simulator::reset: inverse kinematics fails at the given pose");
   out_.motor_torque.setZero(n);
+  out_.armature_voltage.setZero(n);
   out_.acceleration.setZero(d);
 }
 
 void Simulator::setState(const SimulatorState& s) {
   const int n = model_.numCables(), d = model_.dof();
   if (s.pose.size() != d || s.twist.size() != d || s.motor_angle.size() != n ||
-      s.motor_speed.size() != n)
+      s.motor_speed.size() != n || (s.motor_current.size() != 0 && s.motor_current.size() != n))
     throw Error("Simulator::setState: pose and twist need " + std::to_string(d) +
-                " entries, motor angles and speeds " + std::to_string(n));
+                " entries, motor angles and speeds " + std::to_string(n) +
+                ", motor currents none or " + std::to_string(n));
   if (!std::isfinite(s.time) || !s.pose.allFinite() || !s.twist.allFinite() ||
-      !s.motor_angle.allFinite() || !s.motor_speed.allFinite())
+      !s.motor_angle.allFinite() || !s.motor_speed.allFinite() || !s.motor_current.allFinite())
     throw Error("Simulator::setState: the state must be finite");
   SimulatorOutputs out = out_;
   if (!evaluate(s, kin_, out))
     throw Error("Simulator::setState: inverse kinematics fails at the given pose");
   state_ = s;
+  if (state_.motor_current.size() == 0) state_.motor_current.setZero(n);
   out_ = out;
 }
 
@@ -224,9 +255,19 @@ double Simulator::stiffestModeTimesStep() const {
 }
 
 SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external) noexcept {
+  return advance(DriveMode::Torque, tau, std::bitset<kMaxCables>{}, w_external);
+}
+
+SimulatorStatus Simulator::step(const DriveCommand& command, const Wrench& w_external) noexcept {
+  return advance(command.mode, command.value, command.brake, w_external);
+}
+
+SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
+                                   const std::bitset<kMaxCables>& brake,
+                                   const Wrench& w_external) noexcept {
   const int n = model_.numCables(), d = model_.dof();
-  if (tau.size() != n || w_external.size() != d) return SimulatorStatus::WrongSize;
-  if (!tau.allFinite() || !w_external.allFinite()) return SimulatorStatus::NonFinite;
+  if (value.size() != n || w_external.size() != d) return SimulatorStatus::WrongSize;
+  if (!value.allFinite() || !w_external.allFinite()) return SimulatorStatus::NonFinite;
   SimulatorOutputs out = out_;
   if (!evaluate(state_, kin_, out)) return SimulatorStatus::KinematicsFailed;
   const double h = opt_.time_step;
@@ -238,20 +279,51 @@ SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external
   if (ds != DynamicsStatus::Ok) return SimulatorStatus::NonFinite;
 
   // Winches, drum side (theta = q / G, positive pays out): thesis (2.18) with friction,
-  // I theta'' = r f - G tau - b theta' - tau_c tanh(theta' / w_s).
+  // I theta'' = r f - G tau - b theta' - tau_c tanh(theta' / w_s) - brake.
   SimulatorState next = state_;
+  const DcMotor& dc = opt_.dc_motor;
   for (int i = 0; i < n; ++i) {
     const Winch& w = winch_[static_cast<size_t>(i)];
-    const double t = std::clamp(tau[i], -opt_.max_motor_torque, opt_.max_motor_torque);
-    out.motor_torque[i] = t;
-    const double drum_speed = state_.motor_speed[i] / w.gear_ratio;
-    double drum_torque =
-        w.drum_radius * out.tension[i] - w.gear_ratio * t - opt_.viscous_friction * drum_speed;
+    const double G = w.gear_ratio, I = inertia_[i], q0 = state_.motor_speed[i];
+    const double drum_speed = q0 / G;
+    double passive = w.drum_radius * out.tension[i] - opt_.viscous_friction * drum_speed;
     if (opt_.coulomb_friction > 0)
-      drum_torque -= opt_.coulomb_friction * std::tanh(drum_speed / opt_.coulomb_smoothing_speed);
-    const double qdd = w.gear_ratio * drum_torque / inertia_[i];
-    next.motor_speed[i] =
-        std::clamp(state_.motor_speed[i] + h * qdd, -opt_.max_motor_speed, opt_.max_motor_speed);
+      passive -= opt_.coulomb_friction * std::tanh(drum_speed / opt_.coulomb_smoothing_speed);
+    const double a0 = G * passive / I;  // motor acceleration from everything but motor and brake
+    double q1 = 0.0, current = 0.0, v = 0.0;
+    if (mode == DriveMode::Torque) {
+      const double t = std::clamp(value[i], -opt_.max_motor_torque, opt_.max_motor_torque);
+      out.motor_torque[i] = t;
+      q1 = q0 + h * (a0 - G * G * t / I);
+    } else {
+      // Averaged H-bridge: v = d (V_s - drop). Armature L i' = v - R i + k_e q' (q' < 0 winds in)
+      // and q'' = a0 - beta i with beta = eta G^2 k_t / I, both implicit in (i, q'); L replaced by
+      // its exponentially fitted value so that the current is exact when q' is constant.
+      v = std::clamp(value[i], -1.0, 1.0) * (dc.supply_voltage - dc.bridge_drop);
+      const double beta = dc.gear_efficiency * G * G * dc.torque_constant / I;
+      const double i0 = state_.motor_current[i];
+      current = (inductance_fit_ * i0 + h * (v + dc.back_emf_constant * (q0 + h * a0))) /
+                (inductance_fit_ + h * dc.resistance + h * h * dc.back_emf_constant * beta);
+      q1 = q0 + h * (a0 - beta * current);
+    }
+    if (brake[static_cast<size_t>(i)]) {
+      // Stick-slip brake: it stops the motor when its holding torque can within the step, else it
+      // slips and takes G^2 tau_b h / I of motor speed.
+      const double dq = h * G * G * opt_.brake_holding_torque / I;
+      if (std::abs(q1) <= dq) {
+        q1 = 0.0;
+        if (mode == DriveMode::Voltage) {
+          const double i0 = state_.motor_current[i];
+          current = (inductance_fit_ * i0 + h * v) / (inductance_fit_ + h * dc.resistance);
+        }
+      } else {
+        q1 -= std::copysign(dq, q1);
+      }
+    }
+    if (mode == DriveMode::Voltage) out.motor_torque[i] = dc.torque_constant * current;
+    out.armature_voltage[i] = v;
+    next.motor_current[i] = current;
+    next.motor_speed[i] = std::clamp(q1, -opt_.max_motor_speed, opt_.max_motor_speed);
   }
 
   // Semi-implicit Euler: velocities first, then positions with the new velocities.
@@ -264,7 +336,7 @@ SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external
   next.motor_angle = state_.motor_angle + h * next.motor_speed;
   next.time = state_.time + h;
   if (!next.pose.allFinite() || !next.twist.allFinite() || !next.motor_angle.allFinite() ||
-      !next.motor_speed.allFinite())
+      !next.motor_speed.allFinite() || !next.motor_current.allFinite())
     return SimulatorStatus::NonFinite;
   state_ = next;
   out_ = out;

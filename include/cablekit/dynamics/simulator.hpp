@@ -1,10 +1,12 @@
 // Forward simulation of a cable robot: rigid platform (platform.hpp), unilateral elastic cables,
-// winches with inertia and friction, motors with torque and speed limits, fixed-step
-// semi-implicit Euler integration (default 10 kHz). Equations: docs/dynamics.md.
+// winches with inertia and friction, motors with torque and speed limits, brakes, DC gear-motors
+// driven by voltage through an H-bridge, fixed-step semi-implicit Euler integration (default
+// 10 kHz). Equations: docs/dynamics.md.
 // step() is real-time: noexcept, allocation-free, returns a status and on failure leaves the
 // state as it was.
 #pragma once
 
+#include <bitset>
 #include <limits>
 #include <string>
 #include <vector>
@@ -15,6 +17,24 @@
 #include "cablekit/types.hpp"
 
 namespace cablekit {
+
+/// A brushed DC gear-motor behind an H-bridge (CUBE^2: 12 V motors, 1:150 reducer, L298N bridge,
+/// paper Sec. 5). The gear ratio is the winch's. Motor-side constants; the defaults are assumed
+/// values for a 12 V, 37 mm gear-motor of that class (the paper gives none): stall current
+/// 12 V / R = 5.5 A, no-load speed 12 V / k_e = 1050 rad/s at the motor (67 rpm after 1:150).
+struct DcMotor {
+  double supply_voltage = 12.0;  ///< Bridge supply V_s (V).
+  /// Voltage lost across the bridge's switches while conducting (V): the armature sees
+  /// d (V_s - drop) for PWM duty d. 0 for ideal switches (the L298N's bipolar stages drop 2-3 V).
+  double bridge_drop = 0.0;
+  double resistance = 2.2;            ///< Armature resistance R (ohm).
+  double inductance = 0.0;            ///< Armature inductance L (H); 0: i = (v - k_e w) / R.
+  double torque_constant = 0.0114;    ///< k_t (N m/A).
+  double back_emf_constant = 0.0114;  ///< k_e (V s/rad); equals k_t in SI for an ideal motor.
+  double gear_efficiency = 1.0;       ///< eta in (0, 1]: the drum receives eta G k_t i.
+  /// Returns an empty string when valid, otherwise what is wrong.
+  std::string validate() const;
+};
 
 /// Settings of a Simulator; the same for every cable. Defaults are the ones listed here.
 struct SimulatorOptions {
@@ -32,8 +52,27 @@ struct SimulatorOptions {
   double max_motor_speed = std::numeric_limits<double>::infinity();   ///< |q'| limit (rad/s).
   double drum_radius_if_unknown = 0.01;    ///< Used where the model's drum radius is 0 (m).
   double winch_inertia_if_unknown = 1e-4;  ///< Used where the model's inertia is 0 (kg m^2).
+  /// Holding torque of an engaged brake on the motor shaft (N m); the brake holds the motor still
+  /// while the other torques stay below it and slips with this torque otherwise (Sophia-3's
+  /// servomotors, thesis 4.3.1 and 4.11.1). Infinite: an ideal brake that holds any load.
+  double brake_holding_torque = std::numeric_limits<double>::infinity();
+  DcMotor dc_motor;  ///< The motors of DriveMode::Voltage.
   /// Returns an empty string when valid, otherwise what is wrong.
   std::string validate() const;
+};
+
+/// What the drives receive: motor torques (current-controlled servo drives, Sophia-3) or PWM
+/// duties of an H-bridge feeding DC gear-motors (CUBE^2).
+enum class DriveMode {
+  Torque,   ///< value = motor torque (N m), positive winds cable in.
+  Voltage,  ///< value = PWM duty in [-1, 1] (clamped), positive winds cable in.
+};
+
+/// One command to every drive, held until the next (zero-order hold).
+struct DriveCommand {
+  DriveMode mode = DriveMode::Torque;
+  CableVector value;              ///< Torques (N m) or duties, one per motor.
+  std::bitset<kMaxCables> brake;  ///< Bit i set: brake of motor i engaged.
 };
 
 /// Outcome of a simulator step.
@@ -54,16 +93,20 @@ struct SimulatorState {
   Twist twist;              ///< Platform twist (platform.hpp).
   CableVector motor_angle;  ///< Motor angle q_i (rad), 0 when the cable is unstretched at home.
   CableVector motor_speed;  ///< q_i' (rad/s).
+  /// Armature currents i_i (A) of DriveMode::Voltage, positive winding in; empty means zero.
+  CableVector motor_current;
 };
 
 /// What the last step computed at the start of the step (the forces that moved the state).
 struct SimulatorOutputs {
-  CableVector tension;       ///< f_i = max(0, k_i e_i + c_i e_i') for e_i > 0, else 0 (N).
-  CableVector stretch;       ///< e_i = l_i - l0_i - L0_i (m); negative when slack.
-  CableVector length;        ///< Geometric length l_i from inverseKinematics (m).
-  CableVector motor_torque;  ///< Commanded torque after the torque limit (N m).
-  Wrench cable_wrench;       ///< A f on the platform.
-  Twist acceleration;        ///< Platform twist rate.
+  CableVector tension;  ///< f_i = max(0, k_i e_i + c_i e_i') for e_i > 0, else 0 (N).
+  CableVector stretch;  ///< e_i = l_i - l0_i - L0_i (m); negative when slack.
+  CableVector length;   ///< Geometric length l_i from inverseKinematics (m).
+  /// Motor torque (N m): the commanded one after the torque limit, or k_t i in voltage mode.
+  CableVector motor_torque;
+  CableVector armature_voltage;  ///< d (V_s - drop) in voltage mode, 0 in torque mode (V).
+  Wrench cable_wrench;           ///< A f on the platform.
+  Twist acceleration;            ///< Platform twist rate.
 };
 
 /// A cable robot simulator; one per thread (holds its scratch data). The model must outlive it.
@@ -80,6 +123,9 @@ class Simulator {
   /// Advances one step h with motor torques tau (N m, positive winds cable in and so pulls, as
   /// thesis (2.18)) and an external wrench on the platform (pattern coordinates).
   SimulatorStatus step(const CableVector& tau, const Wrench& w_external) noexcept;
+  /// Advances one step h with a drive command (torques or PWM duties, brakes) and an external
+  /// wrench; step(tau, w) is this with DriveMode::Torque and every brake released.
+  SimulatorStatus step(const DriveCommand& command, const Wrench& w_external) noexcept;
 
   /// Current state.
   const SimulatorState& state() const { return state_; }
@@ -114,6 +160,9 @@ class Simulator {
   bool evaluate(const SimulatorState& s, KinematicsData& kin, SimulatorOutputs& out) const noexcept;
   /// EA used for cable i: the model's, infinite for a rigid cable with a spring, else the option.
   double effectiveEa(int i) const noexcept;
+  /// The step of both step() overloads.
+  SimulatorStatus advance(DriveMode mode, const CableVector& value,
+                          const std::bitset<kMaxCables>& brake, const Wrench& w_external) noexcept;
 
   const RobotModel& model_;
   SimulatorOptions opt_;
@@ -123,6 +172,7 @@ class Simulator {
   std::vector<Winch> winch_;  // the model's winches with the fallbacks of the options
   CableVector radius_, inertia_, l0_zero_, spring_l0_;
   Vec3 gravity_;
+  double inductance_fit_ = 0.0;  // exponentially fitted armature inductance (H), see advance()
 };
 
 }  // namespace cablekit
