@@ -1,0 +1,108 @@
+// Multi-rate simulation loop: physics at the simulator's rate (default 10 kHz), a control callback
+// at the control rate (default 1 kHz) that sees sampled sensors and writes a drive command, which
+// the drives hold until the next one (zero-order hold), and the patient's hand as the external
+// wrench at every physics step. Equations and timing: docs/dynamics.md "Runner". cycle() and run()
+// allocate nothing themselves (the callbacks must not either, for a real-time loop).
+#pragma once
+
+#include <cmath>
+#include <string>
+
+#include "cablekit/dynamics/hand.hpp"
+#include "cablekit/dynamics/sensors.hpp"
+#include "cablekit/dynamics/simulator.hpp"
+
+namespace cablekit {
+
+/// Timing of the loop; defaults listed here.
+struct RunOptions {
+  double control_period = 1e-3;  ///< Control period (s): 1 kHz; a whole multiple of the step.
+  /// Each command takes effect one control period after the sample it was computed from (a drive
+  /// bus that writes at the next sync, as CANopen/EtherCAT cycles do); false: at once.
+  bool delay_one_period = false;
+  /// Empty when valid for physics step h, otherwise what is wrong.
+  std::string validate(double h) const;
+};
+
+/// How a run ended.
+struct RunResult {
+  SimulatorStatus status = SimulatorStatus::Ok;  ///< First failing step's status, else Ok.
+  long physics_steps = 0;                        ///< Steps taken.
+  long control_cycles = 0;                       ///< Control callbacks made.
+  bool ok() const { return status == SimulatorStatus::Ok; }
+};
+
+/// Couples a Simulator with sensors, a scripted hand and a controller; one per simulator.
+class Runner {
+ public:
+  /// Checks the options (throws cablekit::Error); the simulator must outlive the runner.
+  Runner(Simulator& sim, RunOptions run = {}, SensorOptions sensors = {}, HandOptions hand = {});
+
+  /// One control period: samples the sensors, calls control(readings, command) (void, command
+  /// sized and kept from the previous call; the first is torque mode, zeros, brakes released),
+  /// then steps the physics control_period / h times holding the command.
+  template <class Control>
+  SimulatorStatus cycle(Control&& control) noexcept;
+  /// Runs round(duration / control_period) cycles, calling observe(*this) after each; stops at
+  /// the first failing step.
+  template <class Control, class Observe>
+  RunResult run(double duration, Control&& control, Observe&& observe) noexcept;
+  /// run() without an observer.
+  template <class Control>
+  RunResult run(double duration, Control&& control) noexcept {
+    return run(duration, control, [](const Runner&) {});
+  }
+
+  /// Physics steps per control period.
+  int stepsPerCycle() const noexcept { return steps_per_cycle_; }
+  /// The last sample given to the controller.
+  const SensorReadings& readings() const noexcept { return readings_; }
+  /// The command the drives applied during the last period.
+  const DriveCommand& appliedCommand() const noexcept { return applied_; }
+  /// The hand's wrench at the last physics step.
+  const Wrench& handWrench() const noexcept { return w_hand_; }
+  /// The simulator, sensors and hand.
+  const Simulator& simulator() const noexcept { return sim_; }
+  Sensors& sensors() noexcept { return sensors_; }
+  Hand& hand() noexcept { return hand_; }
+
+ private:
+  /// Steps the physics one control period with applied_ (the hand wrench at every step).
+  SimulatorStatus hold() noexcept;
+
+  Simulator& sim_;
+  RunOptions opt_;
+  Sensors sensors_;
+  Hand hand_;
+  int steps_per_cycle_ = 1;
+  SensorReadings readings_;
+  DriveCommand command_, applied_;
+  Wrench w_hand_;
+};
+
+template <class Control>
+SimulatorStatus Runner::cycle(Control&& control) noexcept {
+  sensors_.sample(sim_, readings_);
+  control(static_cast<const SensorReadings&>(readings_), command_);
+  if (!opt_.delay_one_period) applied_ = command_;
+  const SimulatorStatus s = hold();
+  if (opt_.delay_one_period) applied_ = command_;
+  return s;
+}
+
+template <class Control, class Observe>
+RunResult Runner::run(double duration, Control&& control, Observe&& observe) noexcept {
+  RunResult r;
+  const long cycles =
+      std::isfinite(duration) && duration > 0 ? std::lround(duration / opt_.control_period) : 0;
+  for (long k = 0; k < cycles; ++k) {
+    r.status = cycle(control);
+    ++r.control_cycles;
+    if (r.status != SimulatorStatus::Ok) break;
+    r.physics_steps += steps_per_cycle_;
+    observe(static_cast<const Runner&>(*this));
+  }
+  return r;
+}
+
+}  // namespace cablekit

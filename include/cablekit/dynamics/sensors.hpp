@@ -1,0 +1,79 @@
+// Sensors of a simulated device, sampled as its drives sample them: incremental encoders on the
+// motors (counts of counts_per_turn per motor turn, kinematics/elongation.hpp) and the table
+// potentiometer of Sophia-3 (thesis 4.11.4: Vishay 157, 340 deg travel, read by a 12-bit 0-10 V
+// input, EL3064) with seeded Gaussian noise and quantisation. sample() is real-time.
+#pragma once
+
+#include <cstdint>
+#include <numbers>
+#include <random>
+#include <string>
+#include <vector>
+
+#include "cablekit/dynamics/simulator.hpp"
+#include "cablekit/model/robot_model.hpp"
+#include "cablekit/types.hpp"
+
+namespace cablekit {
+
+/// Encoder counts, one per motor.
+using CountVector = Eigen::Matrix<long long, Eigen::Dynamic, 1, 0, kMaxCables, 1>;
+
+/// How the sensors read; defaults listed here.
+struct SensorOptions {
+  /// Counts per motor turn where the model's winch gives none; 0: such encoders read the exact
+  /// angle (and report 0 counts).
+  int counts_per_turn_if_unknown = 0;
+  /// Tilt angle spanned by the potentiometer's full-scale reading (rad): its 340 deg travel
+  /// (thesis Fig. 4.53).
+  double potentiometer_full_scale = 340.0 * std::numbers::pi / 180.0;
+  int potentiometer_bits = 12;  ///< ADC resolution over the full scale; 0: no quantisation.
+  /// Standard deviation of the potentiometer's Gaussian noise before quantisation (rad): 0.05 deg,
+  /// an assumed value (the thesis gives +-2 % linearity and a 200 Hz filter, no noise figure).
+  double potentiometer_noise = 0.05 * std::numbers::pi / 180.0;
+  std::uint64_t seed = 1;  ///< Seed of the noise generator.
+  /// Empty when valid, otherwise what is wrong.
+  std::string validate() const;
+};
+
+/// One sample of every sensor.
+struct SensorReadings {
+  double time = 0.0;           ///< Simulated time of the sample (s).
+  CountVector encoder_counts;  ///< round(q counts_per_turn / 2 pi) (elongation.hpp encoderCounts).
+  CableVector motor_angle;     ///< Angle from the counts (rad): |error| <= half a count.
+  /// Backward difference of motor_angle since the previous sample (rad/s), 0 at the first.
+  CableVector motor_speed;
+  CableVector motor_current;  ///< Armature currents (A) of voltage-driven motors (exact).
+  double table_tilt = 0.0;    ///< Potentiometer reading of the table tilt (rad), thesis (5.46).
+  long potentiometer_code =
+      0;  ///< ADC code: round(reading / step) with step = full scale / 2^bits.
+};
+
+/// Encoders and potentiometer of one simulated robot; one per simulator.
+class Sensors {
+ public:
+  /// Checks the options (throws cablekit::Error) and takes counts_per_turn from the winches.
+  Sensors(const RobotModel& model, SensorOptions options = {});
+  /// Samples the simulator's state into r (sized once; no allocation afterwards).
+  void sample(const Simulator& sim, SensorReadings& r) noexcept;
+  /// Forgets the previous sample (the next speed is 0) and restarts the noise sequence.
+  void reset();
+  /// Counts per motor turn used for motor i (0: exact angle).
+  int countsPerTurn(int i) const { return winch_[static_cast<size_t>(i)].counts_per_turn; }
+  /// Tilt of one potentiometer code (rad): full scale / 2^bits, 0 without quantisation.
+  double potentiometerStep() const noexcept { return step_; }
+  /// The options.
+  const SensorOptions& options() const { return opt_; }
+
+ private:
+  SensorOptions opt_;
+  std::vector<Winch> winch_;
+  double tilt_ = 0.0, step_ = 0.0;
+  std::mt19937_64 rng_;
+  std::normal_distribution<double> noise_;
+  CableVector last_angle_;
+  double last_time_ = 0.0;
+  bool has_last_ = false;
+};
+
+}  // namespace cablekit
