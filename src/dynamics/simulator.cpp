@@ -139,25 +139,25 @@ void Simulator::reset(const Pose& pose, const CableVector& f) {
   KinematicsData kin(model_);
   if (inverseKinematics(model_, pose, kin, kLengthsOnly) != KinematicsStatus::Ok)
     throw Error("Simulator::reset: inverse kinematics fails at the given pose");
-  state_.time = 0;
-  state_.pose = pose;
-  state_.twist.setZero(d);
-  state_.motor_angle.resize(n);
-  state_.motor_speed.setZero(n);
-  state_.motor_current.setZero(n);
+  states_[cur_].time = 0;
+  states_[cur_].pose = pose;
+  states_[cur_].twist.setZero(d);
+  states_[cur_].motor_angle.resize(n);
+  states_[cur_].motor_speed.setZero(n);
+  states_[cur_].motor_current.setZero(n);
   for (int i = 0; i < n; ++i) {
     // Inverse of the linear law l = l0 (1 + f/EA) + L0 + f/k_spring.
     const Cable& c = model_.cable(i);
     const double ks = c.spring && c.spring->stiffness > 0 ? c.spring->stiffness : 0.0;
     const double l0 =
         (kin.length[i] - spring_l0_[i] - (ks > 0 ? f[i] / ks : 0.0)) / (1 + f[i] / effectiveEa(i));
-    state_.motor_angle[i] = motorAngle(winch_[static_cast<size_t>(i)], l0, l0_zero_[i]);
+    states_[cur_].motor_angle[i] = motorAngle(winch_[static_cast<size_t>(i)], l0, l0_zero_[i]);
   }
-  if (!evaluate(state_, kin_, out_))
+  if (!evaluate(states_[cur_], kin_, outs_[cur_]))
     throw Error("Simulator::reset: inverse kinematics fails at the given pose");
-  out_.motor_torque.setZero(n);
-  out_.armature_voltage.setZero(n);
-  out_.acceleration.setZero(d);
+  outs_[cur_].motor_torque.setZero(n);
+  outs_[cur_].armature_voltage.setZero(n);
+  outs_[cur_].acceleration.setZero(d);
 }
 
 void Simulator::setState(const SimulatorState& s) {
@@ -170,12 +170,12 @@ void Simulator::setState(const SimulatorState& s) {
   if (!std::isfinite(s.time) || !s.pose.allFinite() || !s.twist.allFinite() ||
       !s.motor_angle.allFinite() || !s.motor_speed.allFinite() || !s.motor_current.allFinite())
     throw Error("Simulator::setState: the state must be finite");
-  SimulatorOutputs out = out_;
+  SimulatorOutputs out = outs_[cur_];
   if (!evaluate(s, kin_, out))
     throw Error("Simulator::setState: inverse kinematics fails at the given pose");
-  state_ = s;
-  if (state_.motor_current.size() == 0) state_.motor_current.setZero(n);
-  out_ = out;
+  states_[cur_] = s;
+  if (states_[cur_].motor_current.size() == 0) states_[cur_].motor_current.setZero(n);
+  outs_[cur_] = out;
 }
 
 bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
@@ -206,22 +206,23 @@ bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
 void Simulator::cableTensions(CableVector& f) const {
   KinematicsData kin(model_);
   SimulatorOutputs o;
-  evaluate(state_, kin, o);
+  evaluate(states_[cur_], kin, o);
   f = o.tension;
 }
 
 double Simulator::energy() const {
   KinematicsData kin(model_);
   SimulatorOutputs o;
-  evaluate(state_, kin, o);
-  kin.rotation = rotationMatrix(model_.motion(), state_.pose);
-  double E =
-      kineticEnergy(model_, kin, state_.twist) + gravityPotential(model_, state_.pose, gravity_);
+  evaluate(states_[cur_], kin, o);
+  kin.rotation = rotationMatrix(model_.motion(), states_[cur_].pose);
+  double E = kineticEnergy(model_, kin, states_[cur_].twist) +
+             gravityPotential(model_, states_[cur_].pose, gravity_);
   for (int i = 0; i < model_.numCables(); ++i) {
-    const double drum_speed = state_.motor_speed[i] / winch_[static_cast<size_t>(i)].gear_ratio;
+    const double drum_speed =
+        states_[cur_].motor_speed[i] / winch_[static_cast<size_t>(i)].gear_ratio;
     E += 0.5 * inertia_[i] * drum_speed * drum_speed;
     if (o.stretch[i] > 0) {
-      const double k = cableStiffness(i, restLength(i, state_.motor_angle[i]));
+      const double k = cableStiffness(i, restLength(i, states_[cur_].motor_angle[i]));
       E += 0.5 * k * o.stretch[i] * o.stretch[i];
     }
   }
@@ -233,7 +234,7 @@ double Simulator::stiffestModeTimesStep() const {
   // e = -A^T dx - s, so K = B^T diag(k) B with B = [-A^T, -I] and mass blockdiag(M, I_i / r_i^2).
   const int n = model_.numCables(), d = model_.dof();
   KinematicsData kin(model_);
-  if (inverseKinematics(model_, state_.pose, kin, kStructure) != KinematicsStatus::Ok)
+  if (inverseKinematics(model_, states_[cur_].pose, kin, kStructure) != KinematicsStatus::Ok)
     throw Error("Simulator::stiffestModeTimesStep: inverse kinematics fails at the pose");
   DofMatrix M;
   platformMassMatrix(model_, kin, M);
@@ -244,7 +245,7 @@ double Simulator::stiffestModeTimesStep() const {
   Eigen::VectorXd k(n);
   for (int i = 0; i < n; ++i) {
     mass(d + i, d + i) = inertia_[i] / (radius_[i] * radius_[i]);
-    k[i] = cableStiffness(i, restLength(i, state_.motor_angle[i]));
+    k[i] = cableStiffness(i, restLength(i, states_[cur_].motor_angle[i]));
   }
   const Eigen::MatrixXd K = B.transpose() * k.asDiagonal() * B;
   const Eigen::GeneralizedSelfAdjointEigenSolver<Eigen::MatrixXd> es(K, mass,
@@ -268,23 +269,26 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
   const int n = model_.numCables(), d = model_.dof();
   if (value.size() != n || w_external.size() != d) return SimulatorStatus::WrongSize;
   if (!value.allFinite() || !w_external.allFinite()) return SimulatorStatus::NonFinite;
-  SimulatorOutputs out = out_;
-  if (!evaluate(state_, kin_, out)) return SimulatorStatus::KinematicsFailed;
+  const SimulatorState& s0 = states_[cur_];
+  SimulatorState& next = states_[1 - cur_];
+  SimulatorOutputs& out = outs_[1 - cur_];
+  if (!evaluate(s0, kin_, out)) return SimulatorStatus::KinematicsFailed;
+  out.motor_torque.resize(n), out.armature_voltage.resize(n);
+  next.motor_speed.resize(n), next.motor_current.resize(n);
   const double h = opt_.time_step;
 
   // Platform: M a + c = A f + w_gravity + w_external (platform.hpp).
-  const DynamicsStatus ds = forwardDynamics(model_, kin_, state_.twist, out.cable_wrench, gravity_,
+  const DynamicsStatus ds = forwardDynamics(model_, kin_, s0.twist, out.cable_wrench, gravity_,
                                             w_external, out.acceleration);
   if (ds == DynamicsStatus::Singular) return SimulatorStatus::Singular;
   if (ds != DynamicsStatus::Ok) return SimulatorStatus::NonFinite;
 
   // Winches, drum side (theta = q / G, positive pays out): thesis (2.18) with friction,
   // I theta'' = r f - G tau - b theta' - tau_c tanh(theta' / w_s) - brake.
-  SimulatorState next = state_;
   const DcMotor& dc = opt_.dc_motor;
   for (int i = 0; i < n; ++i) {
     const Winch& w = winch_[static_cast<size_t>(i)];
-    const double G = w.gear_ratio, I = inertia_[i], q0 = state_.motor_speed[i];
+    const double G = w.gear_ratio, I = inertia_[i], q0 = s0.motor_speed[i];
     const double drum_speed = q0 / G;
     double passive = w.drum_radius * out.tension[i] - opt_.viscous_friction * drum_speed;
     if (opt_.coulomb_friction > 0)
@@ -301,7 +305,7 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
       // its exponentially fitted value so that the current is exact when q' is constant.
       v = std::clamp(value[i], -1.0, 1.0) * (dc.supply_voltage - dc.bridge_drop);
       const double beta = dc.gear_efficiency * G * G * dc.torque_constant / I;
-      const double i0 = state_.motor_current[i];
+      const double i0 = s0.motor_current[i];
       current = (inductance_fit_ * i0 + h * (v + dc.back_emf_constant * (q0 + h * a0))) /
                 (inductance_fit_ + h * dc.resistance + h * h * dc.back_emf_constant * beta);
       q1 = q0 + h * (a0 - beta * current);
@@ -313,7 +317,7 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
       if (std::abs(q1) <= dq) {
         q1 = 0.0;
         if (mode == DriveMode::Voltage) {
-          const double i0 = state_.motor_current[i];
+          const double i0 = s0.motor_current[i];
           current = (inductance_fit_ * i0 + h * v) / (inductance_fit_ + h * dc.resistance);
         }
       } else {
@@ -327,19 +331,18 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
   }
 
   // Semi-implicit Euler: velocities first, then positions with the new velocities.
-  next.twist = state_.twist + h * out.acceleration;
+  next.twist = s0.twist + h * out.acceleration;
   Pose xdot;
-  const DynamicsStatus ps = poseRateFromTwist(model_.motion(), state_.pose, next.twist, xdot);
+  const DynamicsStatus ps = poseRateFromTwist(model_.motion(), s0.pose, next.twist, xdot);
   if (ps == DynamicsStatus::Singular) return SimulatorStatus::Singular;
   if (ps != DynamicsStatus::Ok) return SimulatorStatus::NonFinite;
-  next.pose = state_.pose + h * xdot;
-  next.motor_angle = state_.motor_angle + h * next.motor_speed;
-  next.time = state_.time + h;
+  next.pose = s0.pose + h * xdot;
+  next.motor_angle = s0.motor_angle + h * next.motor_speed;
+  next.time = s0.time + h;
   if (!next.pose.allFinite() || !next.twist.allFinite() || !next.motor_angle.allFinite() ||
       !next.motor_speed.allFinite() || !next.motor_current.allFinite())
     return SimulatorStatus::NonFinite;
-  state_ = next;
-  out_ = out;
+  cur_ = 1 - cur_;
   return SimulatorStatus::Ok;
 }
 

@@ -128,9 +128,9 @@ class Simulator {
   SimulatorStatus step(const DriveCommand& command, const Wrench& w_external) noexcept;
 
   /// Current state.
-  const SimulatorState& state() const { return state_; }
+  const SimulatorState& state() const { return states_[cur_]; }
   /// Forces of the last step (after reset or setState: at the new state).
-  const SimulatorOutputs& outputs() const { return out_; }
+  const SimulatorOutputs& outputs() const { return outs_[cur_]; }
   /// Total mechanical energy: platform kinetic + gravity potential + winch kinetic + cable
   /// elastic (1/2 k e^2 on taut cables) (J); for tests and logs, not real-time. Exactly the
   /// conserved energy when k does not depend on the paid-out length (springs, no EA); with
@@ -166,8 +166,11 @@ class Simulator {
 
   const RobotModel& model_;
   SimulatorOptions opt_;
-  SimulatorState state_;
-  SimulatorOutputs out_;
+  // Double-buffered: a step writes the other slot and flips cur_ only on success, which leaves
+  // the state unchanged on failure without copying it.
+  SimulatorState states_[2];
+  SimulatorOutputs outs_[2];
+  int cur_ = 0;
   KinematicsData kin_;
   std::vector<Winch> winch_;  // the model's winches with the fallbacks of the options
   CableVector radius_, inertia_, l0_zero_, spring_l0_;
