@@ -222,6 +222,44 @@ DynamicsStatus inverseDynamics(const RobotModel& model, const KinematicsData& ki
   return DynamicsStatus::Ok;
 }
 
+namespace {
+
+/// forwardDynamics for 2T and 1R2T in closed form (the simulator's hot path): with r = R com in
+/// the plane, M = [m, 0, -m r_y; 0, m, m r_x; -m r_y, m r_x, I_zz + m |r|^2] and
+/// c = -m w^2 (r_x, r_y, 0) (thesis (2.19) with an offset centre of mass; docs/dynamics.md);
+/// 2T: M = m I, c = 0. Same results as the general path (tests/test_dynamics_platform.cpp).
+DynamicsStatus planarForwardDynamics(const RobotModel& model, const KinematicsData& kin,
+                                     const Twist& xi, const Wrench& w_cables, const Vec3& gravity,
+                                     const Wrench& w_external, Twist& a) noexcept {
+  const int d = model.dof();
+  if (xi.size() != d) return DynamicsStatus::WrongSize;
+  if (!xi.allFinite() || !gravity.allFinite() || !kin.rotation.allFinite())
+    return DynamicsStatus::NonFinite;
+  const Platform& p = model.platform();
+  if (!(p.mass > 0)) return DynamicsStatus::Singular;
+  Wrench g;
+  gravityWrench(model, kin.rotation, gravity, g);
+  if (d == 2) {
+    a = (w_cables + g + w_external) / p.mass;
+    return DynamicsStatus::Ok;
+  }
+  const Vec3 r = kin.rotation * p.com;
+  const double m = p.mass, w2 = xi[2] * xi[2];
+  Mat3 M;
+  M << m, 0, -m * r.y(), 0, m, m * r.x(), -m * r.y(), m * r.x(),
+      p.inertia(2, 2) + m * (r.x() * r.x() + r.y() * r.y());
+  const Vec3 rhs =
+      Vec3(w_cables[0] + g[0] + w_external[0] + m * w2 * r.x(),
+           w_cables[1] + g[1] + w_external[1] + m * w2 * r.y(), w_cables[2] + g[2] + w_external[2]);
+  const Eigen::LLT<Mat3> llt(M);
+  if (llt.info() != Eigen::Success) return DynamicsStatus::Singular;
+  const Vec3 sol = llt.solve(rhs);
+  a = sol;
+  return DynamicsStatus::Ok;
+}
+
+}  // namespace
+
 DynamicsStatus forwardDynamics(const RobotModel& model, const KinematicsData& kin, const Twist& xi,
                                const Wrench& w_cables, const Vec3& gravity,
                                const Wrench& w_external, Twist& a) noexcept {
@@ -229,6 +267,8 @@ DynamicsStatus forwardDynamics(const RobotModel& model, const KinematicsData& ki
   a.setZero(d);
   if (w_cables.size() != d || w_external.size() != d) return DynamicsStatus::WrongSize;
   if (!w_cables.allFinite() || !w_external.allFinite()) return DynamicsStatus::NonFinite;
+  if (isPlanar(model.motion()))
+    return planarForwardDynamics(model, kin, xi, w_cables, gravity, w_external, a);
   PlatformTerms t;
   const DynamicsStatus st = platformTerms(model, kin, xi, gravity, t);
   if (st != DynamicsStatus::Ok) return st;
