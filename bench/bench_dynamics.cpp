@@ -1,7 +1,9 @@
 // Dynamics benchmarks: inverse dynamics at one pose (with and without the inverse kinematics that
-// feeds it) and one simulator step. Issue 5 targets: a planar robot at 10 kHz physics >= 200x
-// real time (step <= 0.5 us), a 6-cable spatial robot >= 50x (step <= 2 us); the real-time factor
-// is reported as the counter "rtf" (simulated seconds per wall second).
+// feeds it), one simulator step, and one control period of the runner (10 physics steps at
+// 10 kHz, sensors and a joint-space PD at 1 kHz, the hand's spring-damper). Issue 5 targets: a
+// planar robot at 10 kHz physics >= 200x real time (step <= 0.5 us), a 6-cable spatial robot
+// >= 50x (step <= 2 us); the real-time factor is reported as the counter "rtf" (simulated
+// seconds per wall second).
 #include <benchmark/benchmark.h>
 
 #include <random>
@@ -10,6 +12,7 @@
 
 #include "cablekit/cablekit.hpp"
 #include "cablekit/dynamics/platform.hpp"
+#include "cablekit/dynamics/run.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 
 using namespace cablekit;
@@ -135,6 +138,63 @@ void BM_SimulatorStep_3R3T_8cables(benchmark::State& s) {
   stepBench(s, robot("spatial8"));
 }
 
+/// The runner for one control period per iteration: sensors sampled, a PD on the encoder angles
+/// and their backward-difference speeds writes torques (or PWM duties for CUBE^2's gear-motors),
+/// held for 10 physics steps while the hand pulls toward a point 1 cm from home.
+void runnerBench(benchmark::State& state, const RobotModel& r, DriveMode mode) {
+  const int n = r.numCables();
+  SimulatorOptions so;
+  so.cable_damping_time = 1e-3;
+  if (mode == DriveMode::Voltage) so.winch_inertia_if_unknown = 5e-3;
+  Simulator sim(r, so);
+  sim.reset(r.home(), CableVector::Constant(n, 5.0));
+  const CableVector q_ref = sim.state().motor_angle;
+  CableVector ff(n), kp(n), kd(n);
+  const DcMotor& dc = so.dc_motor;
+  for (int i = 0; i < n; ++i) {
+    const double G = r.cable(i).winch.gear_ratio, I = sim.drumInertia(i);
+    if (mode == DriveMode::Torque) {
+      ff[i] = 5.0 * sim.drumRadius(i) / G, kp[i] = I * 1e4 / (G * G), kd[i] = 2 * I * 100 / (G * G);
+    } else {
+      ff[i] =
+          5.0 * sim.drumRadius(i) * dc.resistance / (G * dc.torque_constant * dc.supply_voltage);
+      kp[i] = 0.002, kd[i] = 0.0;
+    }
+  }
+  SensorOptions sen;
+  sen.counts_per_turn_if_unknown = 64;
+  HandOptions hand;
+  hand.type = HandOptions::Type::SpringDamper;
+  hand.target = r.home();
+  hand.target[0] += 0.01;
+  Runner run(sim, RunOptions{}, sen, hand);
+  const auto pd = [&](const SensorReadings& in, DriveCommand& out) {
+    out.mode = mode;
+    for (int i = 0; i < n; ++i)
+      out.value[i] = ff[i] + kp[i] * (in.motor_angle[i] - q_ref[i]) + kd[i] * in.motor_speed[i];
+  };
+  long cycles = 0;
+  for (auto _ : state) {
+    if (run.cycle(pd) != SimulatorStatus::Ok) {
+      state.SkipWithError("runner cycle failed");
+      break;
+    }
+    ++cycles;
+  }
+  state.counters["rtf"] =
+      benchmark::Counter(static_cast<double>(cycles) * 1e-3, benchmark::Counter::kIsRate);
+}
+
+void BM_Runner_2T_3cables(benchmark::State& s) {
+  runnerBench(s, robot("sophia3"), DriveMode::Torque);
+}
+void BM_Runner_1R2T_4cables(benchmark::State& s) {
+  runnerBench(s, robot("ennaiem"), DriveMode::Torque);
+}
+void BM_Runner_3R3T_6cables_voltage(benchmark::State& s) {
+  runnerBench(s, robot("cube2"), DriveMode::Voltage);
+}
+
 }  // namespace
 
 BENCHMARK(BM_InverseDynamics_2T);
@@ -146,3 +206,6 @@ BENCHMARK(BM_SimulatorStep_2T_3cables);
 BENCHMARK(BM_SimulatorStep_1R2T_4cables);
 BENCHMARK(BM_SimulatorStep_3R3T_6cables);
 BENCHMARK(BM_SimulatorStep_3R3T_8cables);
+BENCHMARK(BM_Runner_2T_3cables);
+BENCHMARK(BM_Runner_1R2T_4cables);
+BENCHMARK(BM_Runner_3R3T_6cables_voltage);
