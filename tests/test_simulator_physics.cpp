@@ -344,3 +344,34 @@ TEST(SimulatorPhysics, PoseErrorIsTheRotationVector) {
   poseError(MotionPattern::PlanarRigid, a, b, e);
   EXPECT_NEAR(e[2], -0.2, 1e-12);
 }
+
+TEST(SimulatorPhysics, FailedStepLeavesStateAndOutputsUnchanged) {
+  // CUBE^2 at pitch pi/2: the pose-rate map is singular, detected after the step has computed the
+  // new velocities; state and outputs must be those before the step, and a good step afterwards
+  // must work from them.
+  const RobotModel r = loadRobot("cube2");
+  Simulator sim(r);
+  sim.reset(r.home(), CableVector::Constant(6, 3.0));
+  SimulatorState s = sim.state();
+  s.pose[4] = std::numbers::pi / 2;
+  s.twist[3] = 0.1;
+  sim.setState(s);
+  const SimulatorState before = sim.state();
+  const CableVector f_before = sim.outputs().tension;
+  DriveCommand c;
+  c.mode = DriveMode::Voltage;
+  c.value = CableVector::Constant(6, 0.5);
+  ASSERT_EQ(sim.step(c, Wrench::Zero(6)), SimulatorStatus::Singular);
+  EXPECT_EQ(sim.state().time, before.time);
+  EXPECT_EQ(sim.state().pose, before.pose);
+  EXPECT_EQ(sim.state().twist, before.twist);
+  EXPECT_EQ(sim.state().motor_speed, before.motor_speed);
+  EXPECT_EQ(sim.state().motor_current, before.motor_current);
+  EXPECT_EQ(sim.outputs().tension, f_before);
+  sim.setState(sim.state());  // still usable
+  SimulatorState ok = sim.state();
+  ok.pose[4] = 0.0;
+  sim.setState(ok);
+  EXPECT_EQ(sim.step(c, Wrench::Zero(6)), SimulatorStatus::Ok);
+  EXPECT_GT(sim.state().motor_current.norm(), 0.0);
+}
