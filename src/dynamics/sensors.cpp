@@ -46,7 +46,8 @@ void Sensors::sample(const Simulator& sim, SensorReadings& r) noexcept {
   const SimulatorState& s = sim.state();
   const int n = static_cast<int>(winch_.size());
   r.time = s.time;
-  r.encoder_counts.resize(n), r.motor_angle.resize(n), r.motor_speed.resize(n);
+  r.encoder_counts.setZero(n), r.motor_angle.setZero(n), r.motor_speed.setZero(n);
+  if (s.motor_angle.size() != n) return;  // a simulator of another robot: zeros
   for (int i = 0; i < n; ++i) {
     const Winch& w = winch_[static_cast<size_t>(i)];
     if (w.counts_per_turn > 0) {

@@ -54,7 +54,8 @@ class Sensors {
  public:
   /// Checks the options (throws cablekit::Error) and takes counts_per_turn from the winches.
   Sensors(const RobotModel& model, SensorOptions options = {});
-  /// Samples the simulator's state into r (sized once; no allocation afterwards).
+  /// Samples the simulator's state into r (sized once; no allocation afterwards); zeros when the
+  /// simulator's robot has another number of cables.
   void sample(const Simulator& sim, SensorReadings& r) noexcept;
   /// Forgets the previous sample (the next speed is 0) and restarts the noise sequence.
   void reset();
