@@ -64,7 +64,7 @@ install(TARGETS cablekit EXPORT cablekitTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/cablekit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY data/robots data/exercises DESTINATION ${CMAKE_INSTALL_DATADIR}/cablekit)
+install(DIRECTORY data/robots data/exercises data/families DESTINATION ${CMAKE_INSTALL_DATADIR}/cablekit)
 install(EXPORT cablekitTargets NAMESPACE cablekit:: FILE cablekitTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cablekit)
 configure_package_config_file(cmake/cablekitConfig.cmake.in

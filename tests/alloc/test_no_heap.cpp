@@ -315,3 +315,51 @@ TEST(NoHeap, ControlCycles) {
   EXPECT_EQ(n, 0);
   EXPECT_TRUE(std::isfinite(sum));
 }
+
+// Voltage-driven motors with brakes, the hand, the sensors and the multi-rate runner.
+TEST(NoHeap, VoltageBrakesHandSensorsRunner) {
+  for (const char* name : {"sophia3", "ennaiem", "cube2"}) {
+    SCOPED_TRACE(name);
+    const RobotModel r = loadRobot(name);
+    const int n = r.numCables();
+    SimulatorOptions so;
+    so.dc_motor.inductance = 1e-3;
+    Simulator sim(r, so);
+    sim.reset(r.home(), CableVector::Constant(n, 5.0));
+    HandOptions h;
+    h.type = HandOptions::Type::SpringDamper;
+    h.target = r.home();
+    h.target[0] += 0.01;
+    SensorOptions sen;
+    sen.counts_per_turn_if_unknown = 64;
+    Runner run(sim, RunOptions{}, sen, h);
+    DriveCommand c;
+    c.mode = DriveMode::Voltage;
+    c.value = CableVector::Constant(n, 0.01);
+    c.brake.set(0);
+    Hand push(r, [&] {
+      HandOptions p;
+      p.type = HandOptions::Type::Push;
+      p.end_time = 1;
+      p.push = Wrench::Constant(r.dof(), 1.0);
+      return p;
+    }());
+    Wrench w;
+    int ok = 0;
+    RunResult res;
+    const long k = countAllocations([&] {
+      for (int j = 0; j < 50; ++j) ok += sim.step(c, Wrench::Zero(r.dof())) == SimulatorStatus::Ok;
+      push.wrench(0.3, sim.state().pose, sim.state().twist, w);
+      res = run.run(0.02, [&](const SensorReadings& in, DriveCommand& out) {
+        out.mode = DriveMode::Torque;
+        for (int i = 0; i < n; ++i) out.value[i] = 0.001 * (in.motor_angle[i] + in.table_tilt);
+      });
+      Twist e;
+      poseError(r.motion(), r.home(), sim.state().pose, e);
+    });
+    EXPECT_EQ(k, 0);
+    EXPECT_EQ(ok, 50);
+    EXPECT_TRUE(res.ok());
+    EXPECT_EQ(res.control_cycles, 20);
+  }
+}
