@@ -18,5 +18,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc);
 void addDesignCommands(CLI::App& app, int& rc);
 /// exercise list, show, sample (cmd_exercise.cpp).
 void addExerciseCommands(CLI::App& app, int& rc);
+/// simulate (cmd_simulate.cpp).
+void addSimulateCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -17,6 +17,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addStaticsCommands(app, rc);
   cablekit::cli::addDesignCommands(app, rc);
   cablekit::cli::addExerciseCommands(app, rc);
+  cablekit::cli::addSimulateCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {
