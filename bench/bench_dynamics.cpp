@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "cablekit/cablekit.hpp"
 #include "cablekit/dynamics/platform.hpp"
 #include "cablekit/dynamics/run.hpp"
@@ -35,19 +36,7 @@ const RobotModel& robot(const std::string& name) {
   return spatial8;
 }
 
-std::vector<Pose> poses(const RobotModel& r, int n) {
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Pose> out;
-  for (int t = 0; t < n; ++t) {
-    Pose x(r.dof());
-    for (int k = 0; k < r.dof(); ++k)
-      x[k] =
-          r.workspaceMin()[k] + (0.1 + 0.8 * u(rng)) * (r.workspaceMax()[k] - r.workspaceMin()[k]);
-    out.push_back(x);
-  }
-  return out;
-}
+using bench::poses;
 
 /// Inverse dynamics w = M a + c - w_g at 256 poses; with_ik adds the rotation/structure call.
 void inverseDynamicsBench(benchmark::State& state, const RobotModel& r, bool with_ik) {

@@ -5,6 +5,7 @@
 #include <random>
 #include <vector>
 
+#include "bench_support.hpp"
 #include "cablekit/cablekit.hpp"
 
 using namespace cablekit;
@@ -27,19 +28,7 @@ const RobotModel& planar4Eyelets() {  // CDDR: four eyelets
   return r;
 }
 
-std::vector<Pose> poses(const RobotModel& r, int n) {
-  std::mt19937_64 rng(1);
-  std::uniform_real_distribution<double> u(0, 1);
-  std::vector<Pose> out;
-  for (int t = 0; t < n; ++t) {
-    Pose x(r.dof());
-    for (int k = 0; k < r.dof(); ++k)
-      x[k] =
-          r.workspaceMin()[k] + (0.1 + 0.8 * u(rng)) * (r.workspaceMax()[k] - r.workspaceMin()[k]);
-    out.push_back(x);
-  }
-  return out;
-}
+using bench::poses;
 
 void ikBench(benchmark::State& state, const RobotModel& r, unsigned parts) {
   const auto xs = poses(r, 256);

@@ -10,27 +10,14 @@
 #include <nlohmann/json.hpp>
 #include <string>
 
+#include "cli_run.hpp"
+
 using nlohmann::json;
 
 namespace {
 
-struct CliRun {
-  int status;
-  std::string out;
-};
-
-CliRun run(const std::string& args, bool mergeStderr = true) {
-  const std::string cmd =
-      std::string(CABLEKIT_CLI) + " " + args + (mergeStderr ? " 2>&1" : " 2>/dev/null");
-  FILE* p = popen(cmd.c_str(), "r");
-  if (!p) return {-1, ""};
-  std::string out;
-  std::array<char, 4096> buf{};
-  size_t k;
-  while ((k = fread(buf.data(), 1, buf.size(), p)) > 0) out.append(buf.data(), k);
-  const int st = pclose(p);
-  return {WIFEXITED(st) ? WEXITSTATUS(st) : -1, out};
-}
+using cablekit::test::CliRun;
+using cablekit::test::run;
 
 TEST(CliDesignTask, TinyRunWritesARobotTheReportAndTheFigures) {
   const std::string dir = ::testing::TempDir() + "/cablekit_design_task";

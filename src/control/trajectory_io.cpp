@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "../model/yaml_context.hpp"
 #include "cablekit/control/exercises.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/model/load.hpp"
@@ -39,16 +40,6 @@ const std::vector<std::string> kAllCoordinates = {"x",    "y",    "z",     "thet
 
 bool isAngle(const std::string& c) {
   return c != "x" && c != "y" && c != "z";
-}
-
-std::string closest(const std::string& key, const std::vector<std::string>& valid) {
-  std::string best;
-  int bestD = 1 << 30;
-  for (const auto& v : valid) {
-    const int d = editDistance(key, v);
-    if (d < bestD) bestD = d, best = v;
-  }
-  return best;
 }
 
 std::string joinNames(const std::vector<std::string>& v) {
@@ -113,7 +104,7 @@ std::string parseColumn(const std::string& name, Column& c) {
         "unknown column (did you mean '{}'?); columns are t, the pose coordinates ({}), their "
         "rates <name>_dot and accelerations <name>_ddot, with _mm or _deg for millimetres or "
         "degrees",
-        closest(name, allColumnNames()), joinNames(kAllCoordinates));
+        closestName(name, allColumnNames()), joinNames(kAllCoordinates));
   }
   c.coordinate = base;
   if (unit == "_mm") {
@@ -382,38 +373,14 @@ Trajectory loadTrajectoryCsv(const std::string& text, const std::string& origin,
 
 namespace {
 
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing (null)";
-    case YAML::NodeType::Scalar:
-      return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    default:
-      return "nothing";
-  }
-}
+using detail::describeNode;
 
-struct YCtx {
-  std::string file;
-
-  std::string where(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
-    if (m.line < 0) return file;
-    return fmt::format("{}:{}:{}", file, m.line + 1, m.column + 1);
-  }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& path,
-                         const std::string& msg) const {
-    throw Error(fmt::format("{}: key '{}': {}", where(n), path, msg));
-  }
+struct YCtx : detail::YamlContext {
   /// Checks that n is a mapping with only valid, unique keys.
   void keys(const YAML::Node& n, const std::string& path,
             const std::vector<std::string>& valid) const {
     if (!n.IsMap())
-      fail(n, path.empty() ? "<top>" : path, "expected a mapping, got " + describe(n));
+      fail(n, path.empty() ? "<top>" : path, "expected a mapping, got " + describeNode(n));
     std::set<std::string> seen;
     for (auto it = n.begin(); it != n.end(); ++it) {
       if (!it->first.IsScalar()) fail(it->first, path, "keys must be plain names");
@@ -422,24 +389,24 @@ struct YCtx {
       if (!seen.insert(k).second) fail(it->first, p, "duplicate key");
       if (std::find(valid.begin(), valid.end(), k) == valid.end())
         fail(it->first, p,
-             fmt::format("unknown key (did you mean '{}'?); valid keys here: {}", closest(k, valid),
-                         joinNames(valid)));
+             fmt::format("unknown key (did you mean '{}'?); valid keys here: {}",
+                         closestName(k, valid), joinNames(valid)));
     }
   }
   double number(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n, path, "expected a number, got " + describe(n));
+    if (!n.IsScalar()) fail(n, path, "expected a number, got " + describeNode(n));
     double v = 0;
-    if (!parseNumber(n.Scalar(), v)) fail(n, path, "expected a number, got " + describe(n));
-    if (!std::isfinite(v)) fail(n, path, "expected a finite number, got " + describe(n));
+    if (!parseNumber(n.Scalar(), v)) fail(n, path, "expected a number, got " + describeNode(n));
+    if (!std::isfinite(v)) fail(n, path, "expected a finite number, got " + describeNode(n));
     return v;
   }
   std::string text(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) fail(n, path, "expected text, got " + describe(n));
+    if (!n.IsScalar()) fail(n, path, "expected text, got " + describeNode(n));
     return n.Scalar();
   }
   std::vector<double> list(const YAML::Node& n, const std::string& path, size_t lo,
                            size_t hi) const {
-    if (!n.IsSequence()) fail(n, path, "expected a list of numbers, got " + describe(n));
+    if (!n.IsSequence()) fail(n, path, "expected a list of numbers, got " + describeNode(n));
     if (n.size() < lo || n.size() > hi)
       fail(n, path,
            lo == hi ? fmt::format("expected {} numbers, got {}", lo, n.size())
@@ -497,7 +464,7 @@ TimeLaw readTimeLaw(const YCtx& y, const YAML::Node& n, const std::string& path)
     if (!type)
       y.fail(t, p,
              fmt::format("unknown time law '{}' (did you mean '{}'?); expected {}", s,
-                         closest(s, {"minimum_jerk", "trapezoidal", "s_curve"}), names));
+                         closestName(s, {"minimum_jerk", "trapezoidal", "s_curve"}), names));
     return *type;
   };
   if (n.IsScalar()) {
@@ -535,8 +502,8 @@ Trajectory parseYaml(const YAML::Node& root, const YCtx& y, const TrajectoryLoad
            fmt::format("unknown motion pattern '{}' (did you mean '{}'?); expected planar_point, "
                        "planar_rigid, spatial_point, spatial_axis or spatial_rigid",
                        ms,
-                       closest(ms, {"planar_point", "planar_rigid", "spatial_point", "spatial_axis",
-                                    "spatial_rigid"})));
+                       closestName(ms, {"planar_point", "planar_rigid", "spatial_point",
+                                        "spatial_axis", "spatial_rigid"})));
   const MotionPattern m = *mo;
   const bool hasSamples = static_cast<bool>(root["samples"]),
              hasPath = static_cast<bool>(root["path"]);
@@ -555,7 +522,7 @@ Trajectory parseYaml(const YAML::Node& root, const YCtx& y, const TrajectoryLoad
     if (!s["rows"]) y.fail(s, "samples.rows", "missing (required): a list of rows");
     const YAML::Node cols = s["columns"];
     if (!cols.IsSequence())
-      y.fail(cols, "samples.columns", "expected a list of column names, got " + describe(cols));
+      y.fail(cols, "samples.columns", "expected a list of column names, got " + describeNode(cols));
     SampleTable table;
     for (size_t j = 0; j < cols.size(); ++j) {
       const std::string p = fmt::format("samples.columns[{}]", j);
@@ -579,7 +546,7 @@ Trajectory parseYaml(const YAML::Node& root, const YCtx& y, const TrajectoryLoad
     }
     const YAML::Node rows = s["rows"];
     if (!rows.IsSequence())
-      y.fail(rows, "samples.rows", "expected a list of rows, got " + describe(rows));
+      y.fail(rows, "samples.rows", "expected a list of rows, got " + describeNode(rows));
     for (size_t k = 0; k < rows.size(); ++k) {
       const std::string p = fmt::format("samples.rows[{}]", k);
       const auto v = y.list(rows[k], p, table.cols.size(), table.cols.size());
@@ -634,7 +601,7 @@ Trajectory parseYaml(const YAML::Node& root, const YCtx& y, const TrajectoryLoad
     }
     const YAML::Node path = root["path"];
     if (!path.IsSequence() || path.size() == 0)
-      y.fail(path, "path", "expected a non-empty list of segments, got " + describe(path));
+      y.fail(path, "path", "expected a non-empty list of segments, got " + describeNode(path));
     std::vector<PathSegment> segs;
     const bool planar = isPlanar(m);
     for (size_t i = 0; i < path.size(); ++i) {
@@ -722,7 +689,7 @@ Trajectory parseYaml(const YAML::Node& root, const YCtx& y, const TrajectoryLoad
 Trajectory loadTrajectoryYaml(const std::string& text, const std::string& origin,
                               const TrajectoryLoadOptions& options) {
   if (const std::string e = options.validate(); !e.empty()) throw Error("load options: " + e);
-  YCtx y{origin};
+  YCtx y{{origin}};
   YAML::Node root;
   try {
     const std::vector<YAML::Node> docs = YAML::LoadAll(text);
@@ -812,7 +779,7 @@ std::string builtinExercisePath(const std::string& name) {
   throw Error(fmt::format(
       "unknown exercise '{}' (did you mean '{}'?); built-in exercises: {}; or give a path to a "
       ".csv or .yaml file",
-      name, closest(name, names), joinNames(names)));
+      name, closestName(name, names), joinNames(names)));
 }
 
 Trajectory loadTrajectory(const std::string& nameOrPath, const TrajectoryLoadOptions& options) {

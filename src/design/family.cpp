@@ -13,6 +13,7 @@
 #include <set>
 #include <sstream>
 
+#include "../model/yaml_context.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/model/load.hpp"
 
@@ -61,26 +62,7 @@ std::pair<int, int> inertiaIndex(int k) {
 
 // --- YAML reading with file:line:col messages --------------------------------------------------
 
-struct Ctx {
-  std::string file;
-  std::string where(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
-    if (m.line < 0) return file;
-    return fmt::format("{}:{}:{}", file, m.line + 1, m.column + 1);
-  }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& key,
-                         const std::string& msg) const {
-    throw Error(fmt::format("{}: key '{}': {}", where(n), key, msg));
-  }
-};
-
-std::string closest(const std::string& k, const std::vector<std::string>& valid) {
-  std::string best;
-  int bestD = 1 << 30;
-  for (const auto& v : valid)
-    if (const int d = editDistance(k, v); d < bestD) bestD = d, best = v;
-  return best;
-}
+using Ctx = detail::YamlContext;
 
 void checkKeys(const Ctx& ctx, const YAML::Node& n, const std::string& path,
                const std::vector<std::string>& valid) {
@@ -93,7 +75,7 @@ void checkKeys(const Ctx& ctx, const YAML::Node& n, const std::string& path,
     if (std::find(valid.begin(), valid.end(), k) == valid.end())
       ctx.fail(it->first, full,
                fmt::format("unknown key (did you mean '{}'?); valid keys here: {}",
-                           closest(k, valid), fmt::join(valid, ", ")));
+                           closestName(k, valid), fmt::join(valid, ", ")));
   }
 }
 
@@ -170,7 +152,7 @@ FamilyDrive readDrive(const Ctx& ctx, const YAML::Node& n, const std::string& pa
   if (!qi)
     ctx.fail(n["quantity"], path + ".quantity",
              fmt::format("unknown quantity '{}' (did you mean '{}'?); valid: {}", q,
-                         closest(q, names), fmt::join(names, ", ")));
+                         closestName(q, names), fmt::join(names, ", ")));
   d.quantity = qi->q;
   if (n["cable"]) {
     if (!qi->cable) ctx.fail(n["cable"], path + ".cable", "'" + q + "' is not a cable quantity");
@@ -183,7 +165,7 @@ FamilyDrive readDrive(const Ctx& ctx, const YAML::Node& n, const std::string& pa
     if (d.cable < 0)
       ctx.fail(n["cable"], path + ".cable",
                fmt::format("no cable '{}' in robot '{}' (did you mean '{}'?)", c, base.name,
-                           closest(c, cables)));
+                           closestName(c, cables)));
   }
   if (qi->components > 0) {
     if (!n["component"])
@@ -560,7 +542,7 @@ DesignFamily loadDesignFamily(const std::string& nameOrPath) {
   const auto names = builtinFamilyNames();
   if (std::find(names.begin(), names.end(), nameOrPath) == names.end())
     throw Error(fmt::format("unknown design family '{}' (did you mean '{}'?); built-in: {}",
-                            nameOrPath, closest(nameOrPath, names), fmt::join(names, ", ")));
+                            nameOrPath, closestName(nameOrPath, names), fmt::join(names, ", ")));
   return loadDesignFamilyFile(
       (std::filesystem::path(familyDataDirectory()) / (nameOrPath + ".yaml")).string());
 }

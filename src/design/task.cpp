@@ -72,6 +72,23 @@ struct Accumulator {
     margin = std::min(margin, width);
     if (!feasible) ++tensionBad;
   }
+  /// The totals over n points into e; min_angle is the smallest angle (rad) or NaN.
+  void store(int n, double min_angle, TaskEvaluation& e) const {
+    e.points = n;
+    e.kinematics_failures = ikBad;
+    e.tension_violations = tensionBad;
+    e.angle_violations = angleBad;
+    e.min_angle = min_angle;
+    e.min_angle_cable = aminCable, e.min_angle_point = aminPoint;
+    const double g = std::max(good, 1);
+    e.mean_tension = sum / g;
+    e.peak_tension = peak;
+    e.min_tension = tmin, e.max_tension = tmax;
+    e.max_tension_ratio = ratio;
+    e.min_tension_margin = margin;
+    e.mean_dexterity = sumJ / g, e.mean_stiffness_ratio = sumK / g;
+    e.min_dexterity = minJ, e.min_stiffness_ratio = minK;
+  }
 };
 
 /// Eigenvalue ratio lambda_min / lambda_max of a symmetric 3x3 matrix, by the trigonometric
@@ -336,20 +353,7 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
     acc.sumJ += dex, acc.sumK += stiff;
     acc.minJ = std::min(acc.minJ, dex), acc.minK = std::min(acc.minK, stiff);
   }
-  e.points = n;
-  e.kinematics_failures = acc.ikBad;
-  e.tension_violations = acc.tensionBad;
-  e.angle_violations = acc.angleBad;
-  e.min_angle = acc.aminCable >= 0 ? angleOfKey(acc.amin) : kNaN;
-  e.min_angle_cable = acc.aminCable, e.min_angle_point = acc.aminPoint;
-  const double good = std::max(acc.good, 1);
-  e.mean_tension = acc.sum / good;
-  e.peak_tension = acc.peak;
-  e.min_tension = acc.tmin, e.max_tension = acc.tmax;
-  e.max_tension_ratio = acc.ratio;
-  e.min_tension_margin = acc.margin;
-  e.mean_dexterity = acc.sumJ / good, e.mean_stiffness_ratio = acc.sumK / good;
-  e.min_dexterity = acc.minJ, e.min_stiffness_ratio = acc.minK;
+  acc.store(n, acc.aminCable >= 0 ? angleOfKey(acc.amin) : kNaN, e);
   finish(model, e);
   return e;
 }
@@ -447,20 +451,7 @@ TaskEvaluation TaskEvaluator::evaluateGeneral(const RobotModel& model, TaskProfi
       prof->feasible[static_cast<size_t>(j)] = tr->ok() ? 1 : 0;
     }
   }
-  e.points = n;
-  e.kinematics_failures = acc.ikBad;
-  e.tension_violations = acc.tensionBad;
-  e.angle_violations = acc.angleBad;
-  e.min_angle = acc.aminCable >= 0 ? acc.amin : kNaN;
-  e.min_angle_cable = acc.aminCable, e.min_angle_point = acc.aminPoint;
-  const double good = std::max(acc.good, 1);
-  e.mean_tension = acc.sum / good;
-  e.peak_tension = acc.peak;
-  e.min_tension = acc.tmin, e.max_tension = acc.tmax;
-  e.max_tension_ratio = acc.ratio;
-  e.min_tension_margin = acc.margin;
-  e.mean_dexterity = acc.sumJ / good, e.mean_stiffness_ratio = acc.sumK / good;
-  e.min_dexterity = acc.minJ, e.min_stiffness_ratio = acc.minK;
+  acc.store(n, acc.aminCable >= 0 ? acc.amin : kNaN, e);
   finish(model, e);
   return e;
 }

@@ -16,6 +16,7 @@
 #include <sstream>
 
 #include "cablekit/error.hpp"
+#include "yaml_context.hpp"
 
 #ifndef CABLEKIT_SOURCE_DATA_DIR
 #define CABLEKIT_SOURCE_DATA_DIR ""
@@ -40,11 +41,7 @@ int editDistance(const std::string& a, const std::string& b) {
   return prev[b.size()];
 }
 
-namespace {
-
-constexpr double kDeg = std::numbers::pi / 180.0;
-
-std::string closest(const std::string& key, const std::vector<std::string>& valid) {
+std::string closestName(const std::string& key, const std::vector<std::string>& valid) {
   std::string best;
   int bestD = 1 << 30;
   for (const auto& v : valid) {
@@ -54,35 +51,12 @@ std::string closest(const std::string& key, const std::vector<std::string>& vali
   return best;
 }
 
-/// File context for messages of the form file:line:col: key 'a.b': problem.
-struct Ctx {
-  std::string file;
+namespace {
 
-  std::string where(const YAML::Node& n) const {
-    const YAML::Mark m = n.Mark();
-    if (m.line < 0) return file;
-    return fmt::format("{}:{}:{}", file, m.line + 1, m.column + 1);
-  }
-  [[noreturn]] void fail(const YAML::Node& n, const std::string& path,
-                         const std::string& msg) const {
-    throw Error(fmt::format("{}: key '{}': {}", where(n), path, msg));
-  }
-};
+using Ctx = detail::YamlContext;
+using detail::describeNode;
 
-std::string describe(const YAML::Node& n) {
-  switch (n.Type()) {
-    case YAML::NodeType::Null:
-      return "nothing (null)";
-    case YAML::NodeType::Scalar:
-      return "'" + n.Scalar() + "'";
-    case YAML::NodeType::Sequence:
-      return "a list";
-    case YAML::NodeType::Map:
-      return "a mapping";
-    default:
-      return "nothing";
-  }
-}
+constexpr double kDeg = std::numbers::pi / 180.0;
 
 /// Reads one YAML mapping, checking its keys against the valid set.
 class MapReader {
@@ -91,7 +65,8 @@ class MapReader {
             std::vector<std::string> valid, const YAML::Node* fallback = nullptr)
       : ctx_(ctx), node_(node), path_(std::move(path)), fallback_(fallback) {
     if (!node.IsMap())
-      ctx.fail(node, path_.empty() ? "<top>" : path_, "expected a mapping, got " + describe(node));
+      ctx.fail(node, path_.empty() ? "<top>" : path_,
+               "expected a mapping, got " + describeNode(node));
     std::set<std::string> seen;
     for (auto it = node.begin(); it != node.end(); ++it) {
       if (!it->first.IsScalar()) ctx.fail(it->first, path_, "keys must be plain names");
@@ -100,7 +75,7 @@ class MapReader {
       if (std::find(valid.begin(), valid.end(), k) == valid.end()) {
         ctx.fail(it->first, sub(k),
                  fmt::format("unknown key (did you mean '{}'?); valid keys here: {}",
-                             closest(k, valid), fmt::join(valid, ", ")));
+                             closestName(k, valid), fmt::join(valid, ", ")));
       }
     }
   }
@@ -123,19 +98,19 @@ class MapReader {
       if (required) missing(k);
       return def;
     }
-    if (!n.IsScalar()) ctx_.fail(n, sub(k), "expected text, got " + describe(n));
+    if (!n.IsScalar()) ctx_.fail(n, sub(k), "expected text, got " + describeNode(n));
     return n.Scalar();
   }
 
   double number(const YAML::Node& n, const std::string& path) const {
-    if (!n.IsScalar()) ctx_.fail(n, path, "expected a number, got " + describe(n));
+    if (!n.IsScalar()) ctx_.fail(n, path, "expected a number, got " + describeNode(n));
     double v = 0;
     try {
       v = n.as<double>();
     } catch (const YAML::Exception&) {
-      ctx_.fail(n, path, "expected a number, got " + describe(n));
+      ctx_.fail(n, path, "expected a number, got " + describeNode(n));
     }
-    if (!std::isfinite(v)) ctx_.fail(n, path, "expected a finite number, got " + describe(n));
+    if (!std::isfinite(v)) ctx_.fail(n, path, "expected a finite number, got " + describeNode(n));
     return v;
   }
 
@@ -187,7 +162,7 @@ class MapReader {
   /// A list of numbers.
   std::vector<double> list(const YAML::Node& n, const std::string& path, size_t lo,
                            size_t hi) const {
-    if (!n.IsSequence()) ctx_.fail(n, path, "expected a list of numbers, got " + describe(n));
+    if (!n.IsSequence()) ctx_.fail(n, path, "expected a list of numbers, got " + describeNode(n));
     if (n.size() < lo || n.size() > hi) {
       ctx_.fail(n, path,
                 lo == hi ? fmt::format("expected {} numbers, got {}", lo, n.size())
@@ -287,12 +262,12 @@ std::string typeOf(const Ctx& ctx, const YAML::Node& n, const std::string& path,
     ctx.fail(n, path + ".type", fmt::format("missing; expected {}", list));
   }
   if (!t.IsScalar() || t.Scalar().empty())
-    ctx.fail(t, path + ".type", fmt::format("expected {}, got {}", list, describe(t)));
+    ctx.fail(t, path + ".type", fmt::format("expected {}, got {}", list, describeNode(t)));
   const std::string v = t.Scalar();
   if (std::find(types.begin(), types.end(), v) == types.end())
     ctx.fail(t, path + ".type",
              fmt::format("unknown {} type '{}' (did you mean '{}'?); expected {}", what, v,
-                         closest(v, types), list));
+                         closestName(v, types), list));
   return v;
 }
 
@@ -305,7 +280,7 @@ FrameExit readExit(const MapReader& parent, const std::string& key, bool planar,
   if (!n) parent.missing(key);
   const Ctx& ctx = parent.ctx();
   const std::string path = parent.sub(key);
-  if (!n.IsMap()) ctx.fail(n, path, "expected a mapping, got " + describe(n));
+  if (!n.IsMap()) ctx.fail(n, path, "expected a mapping, got " + describeNode(n));
   const std::string type = typeOf(ctx, n, path, "exit", {"eyelet", "pulley", "swivel_pulley"});
   FrameExit e;
   std::vector<std::string> valid;
@@ -358,9 +333,9 @@ FrameExit readExit(const MapReader& parent, const std::string& key, bool planar,
     auto it = std::find(blockNames.begin(), blockNames.end(), b);
     if (it == blockNames.end()) {
       ctx.fail(r.get("block"), r.sub("block"),
-               blockNames.empty()
-                   ? fmt::format("no block '{}': the robot has no blocks", b)
-                   : fmt::format("no block '{}' (did you mean '{}'?)", b, closest(b, blockNames)));
+               blockNames.empty() ? fmt::format("no block '{}': the robot has no blocks", b)
+                                  : fmt::format("no block '{}' (did you mean '{}'?)", b,
+                                                closestName(b, blockNames)));
     }
     e.block = static_cast<int>(it - blockNames.begin());
   }
@@ -373,7 +348,7 @@ Attachment readAttachment(const MapReader& parent, bool planar) {
   if (!n) return a;  // platform origin
   const Ctx& ctx = parent.ctx();
   const std::string path = parent.sub("attachment");
-  if (!n.IsMap()) ctx.fail(n, path, "expected a mapping, got " + describe(n));
+  if (!n.IsMap()) ctx.fail(n, path, "expected a mapping, got " + describeNode(n));
   const std::string type =
       n["type"] ? typeOf(ctx, n, path, "attachment", {"point", "circle"}) : "point";
   if (type == "point") {
@@ -448,7 +423,7 @@ Block readBlock(const Ctx& ctx, const YAML::Node& n, const std::string& path, bo
   if (b.name.empty()) ctx.fail(r.get("name"), r.sub("name"), "must not be empty");
   YAML::Node g = r.get("guide");
   if (!g) r.missing("guide");
-  if (!g.IsMap()) ctx.fail(g, r.sub("guide"), "expected a mapping, got " + describe(g));
+  if (!g.IsMap()) ctx.fail(g, r.sub("guide"), "expected a mapping, got " + describeNode(g));
   const std::string gp = r.sub("guide");
   const std::string type = typeOf(ctx, g, gp, "guide", {"line", "arc"});
   if (type == "line") {
@@ -517,9 +492,9 @@ RobotModel parse(const YAML::Node& root, const Ctx& ctx) {
     const std::vector<std::string> names = {
         "planar_point", "planar_rigid", "spatial_point", "spatial_axis", "spatial_rigid", "2T",
         "1R2T",         "3T",           "2R3T",          "3R3T"};
-    std::string guess = closest(lower, names);
-    if (editDistance(upper, closest(upper, names)) < editDistance(lower, guess))
-      guess = closest(upper, names);
+    std::string guess = closestName(lower, names);
+    if (editDistance(upper, closestName(upper, names)) < editDistance(lower, guess))
+      guess = closestName(upper, names);
     ctx.fail(
         r.get("motion"), "motion",
         fmt::format(
@@ -583,7 +558,7 @@ RobotModel parse(const YAML::Node& root, const Ctx& ctx) {
   }
   std::vector<std::string> blockNames;
   if (YAML::Node bl = r.get("blocks")) {
-    if (!bl.IsSequence()) ctx.fail(bl, "blocks", "expected a list, got " + describe(bl));
+    if (!bl.IsSequence()) ctx.fail(bl, "blocks", "expected a list, got " + describeNode(bl));
     for (size_t i = 0; i < bl.size(); ++i) {
       Block b = readBlock(ctx, bl[i], fmt::format("blocks[{}]", i), planar);
       if (std::find(blockNames.begin(), blockNames.end(), b.name) != blockNames.end())
@@ -595,7 +570,8 @@ RobotModel parse(const YAML::Node& root, const Ctx& ctx) {
   }
   YAML::Node cables = r.get("cables");
   if (!cables) r.missing("cables");
-  if (!cables.IsSequence()) ctx.fail(cables, "cables", "expected a list, got " + describe(cables));
+  if (!cables.IsSequence())
+    ctx.fail(cables, "cables", "expected a list, got " + describeNode(cables));
   if (cables.size() == 0) ctx.fail(cables, "cables", "needs at least one cable");
   if (cables.size() > static_cast<size_t>(kMaxCables))
     ctx.fail(cables, "cables",
@@ -706,7 +682,7 @@ std::string builtinRobotPath(const std::string& name) {
     throw Error(fmt::format(
         "unknown robot '{}' (did you mean '{}'?); built-in robots: {}; or give a path to a "
         ".yaml file",
-        name, closest(name, names), fmt::join(names, ", ")));
+        name, closestName(name, names), fmt::join(names, ", ")));
   }
   return robotDataDirectory() + "/" + name + ".yaml";
 }

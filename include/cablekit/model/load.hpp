@@ -22,5 +22,7 @@ RobotModel loadRobot(const std::string& nameOrPath);
 std::string robotDataDirectory();
 /// Levenshtein distance, used to suggest the closest valid name.
 int editDistance(const std::string& a, const std::string& b);
+/// The name of valid nearest to key by editDistance, for "did you mean" messages (empty if none).
+std::string closestName(const std::string& key, const std::vector<std::string>& valid);
 
 }  // namespace cablekit
