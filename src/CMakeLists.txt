@@ -15,3 +15,6 @@ set_target_properties(cablekit PROPERTIES POSITION_INDEPENDENT_CODE ON)
 target_compile_features(cablekit PUBLIC cxx_std_20)
 # errno is never read: let sqrt and friends inline to single instructions on the hot paths.
 target_compile_options(cablekit PRIVATE -fno-math-errno)
+# The batched eigenvalue kernel is branch-free; without -ftrapping-math its selects over
+# divisions and square roots may be if-converted, and the loop vectorises.
+set_source_files_properties(indices/eigen_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)

@@ -7,6 +7,7 @@
 #include <cmath>
 #include <limits>
 
+#include "../indices/eigen_batch.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/indices/indices.hpp"
 #include "cablekit/kinematics/inverse.hpp"
@@ -46,7 +47,7 @@ inline double angleOfKey(double k) noexcept {
 
 /// Accumulates the per-point values into an evaluation.
 struct Accumulator {
-  CableVector sum, peak, fmax;
+  CableVector sum, peak, fmax, invFmax;
   double sumK = 0, sumJ = 0, minK = kInf, minJ = kInf;
   double tmin = kInf, tmax = -kInf, ratio = 0, margin = kInf;
   double amin = kInf;
@@ -55,10 +56,11 @@ struct Accumulator {
 
   explicit Accumulator(const RobotModel& m) {
     const int n = m.numCables();
-    sum.setZero(n), peak.setZero(n), fmax.resize(n);
-    for (int i = 0; i < n; ++i) fmax[i] = m.cable(i).f_max;
+    sum.setZero(n), peak.setZero(n), fmax.resize(n), invFmax.resize(n);
+    for (int i = 0; i < n; ++i) fmax[i] = m.cable(i).f_max, invFmax[i] = 1.0 / fmax[i];
   }
-  void tensions(const CableVector& f, bool feasible, double width) {
+  template <class Tensions>
+  void tensions(const Tensions& f, bool feasible, double width) {
     for (Eigen::Index i = 0; i < f.size(); ++i) {
       // C1 sees the tensions within [0, T_max]: where (8) fails the distribution is not
       // physical, the penalty (15) accounts for it, and C1 stays in [0, 1].
@@ -67,7 +69,7 @@ struct Accumulator {
       peak[i] = std::max(peak[i], fc);
       tmin = std::min(tmin, f[i]);
       tmax = std::max(tmax, f[i]);
-      ratio = std::max(ratio, f[i] / fmax[i]);
+      ratio = std::max(ratio, f[i] * invFmax[i]);
     }
     margin = std::min(margin, width);
     if (!feasible) ++tensionBad;
@@ -91,32 +93,8 @@ struct Accumulator {
   }
 };
 
-/// Eigenvalue ratio lambda_min / lambda_max of a symmetric 3x3 matrix, by the trigonometric
-/// solution of the characteristic cubic: lambda = q + 2 p cos(phi + 2 pi k / 3), phi in [0, pi/3]
-/// (one acos; cos(phi + 2 pi / 3) = -cos(phi) / 2 - sqrt(3) sin(phi) / 2).
-inline double eigenRatio3(const Eigen::Matrix3d& S) noexcept {
-  const double off = S(0, 1) * S(0, 1) + S(0, 2) * S(0, 2) + S(1, 2) * S(1, 2);
-  const double q = S.trace() / 3.0;
-  const double d0 = S(0, 0) - q, d1 = S(1, 1) - q, d2 = S(2, 2) - q;
-  const double p2 = (d0 * d0 + d1 * d1 + d2 * d2 + 2.0 * off) / 6.0;
-  if (!(q > 0)) return 0.0;
-  if (p2 <= 1e-30 * q * q) return 1.0;  // isotropic
-  const double p = std::sqrt(p2);
-  // det((S - q I) / p) / 2
-  const double b01 = S(0, 1), b02 = S(0, 2), b12 = S(1, 2);
-  const double det =
-      d0 * (d1 * d2 - b12 * b12) - b01 * (b01 * d2 - b12 * b02) + b02 * (b01 * b12 - d1 * b02);
-  const double r = std::clamp(det / (2.0 * p2 * p), -1.0, 1.0);
-  const double phi = std::acos(r) / 3.0;
-  const double c = std::cos(phi), sn = std::sqrt(std::max(0.0, 1.0 - c * c));
-  const double lmax = q + 2.0 * p * c;
-  const double lmin = q + p * (-c - std::sqrt(3.0) * sn);
-  return lmax > 0 ? std::max(lmin, 0.0) / lmax : 0.0;
-}
-
 /// Eigenvalue ratio of a symmetric matrix of any size up to 6.
 inline double eigenRatio(const DofMatrix& S) noexcept {
-  if (S.rows() == 3) return eigenRatio3(Eigen::Matrix3d(S));
   Eigen::SelfAdjointEigenSolver<DofMatrix> es(S, Eigen::EigenvaluesOnly);
   const auto& ev = es.eigenvalues();
   return ev[ev.size() - 1] > 0 ? std::max(ev[0], 0.0) / ev[ev.size() - 1] : 0.0;
@@ -214,7 +192,7 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
   using Vec4 = Eigen::Vector4d;
   TaskEvaluation e;
   Accumulator acc(model);
-  double P[4][2], b[4][2], rad[4], sig[4], fmin[4], fmax[4], mEdge[4][2], kConst[4];
+  double P[4][2], b[4][2], rad[4], sig[4], fmin[4], fmax[4], mEdge[4][2];
   bool check[4];
   const UnitVectors edges = family_.collisionEdges(model.spec());
   for (int i = 0; i < 4; ++i) {
@@ -227,7 +205,6 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
     check[i] = edges.col(i).squaredNorm() > 0;
     const double inv = check[i] ? 1.0 / edges.col(i).norm() : 0.0;  // |R m| = |m|
     mEdge[i][0] = edges(0, i) * inv, mEdge[i][1] = edges(1, i) * inv;
-    kConst[i] = 1.0;
   }
   const double L =
       options_.characteristic_length > 0 ? options_.characteristic_length : platformRadius(model);
@@ -240,13 +217,29 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
   const bool dyn = options_.dynamics;
   const bool centre = options_.tensions == TensionChoice::Centre;
   const double keyLim = 1.0 - std::cos(options_.alpha_lim);
+  // The eigenvalue ratios of (12)-(13) are taken in batches by a vectorised closed form.
+  detail::Sym3Batch dexBatch, stiffBatch;
+  double dexRatio[detail::Sym3Batch::kCapacity], stiffRatio[detail::Sym3Batch::kCapacity];
+  int queued = 0;
+  const bool freeLength = options_.stiffness == StiffnessWeights::FreeLength;
+  auto flush = [&] {
+    detail::eigenRatios3(dexBatch, queued, dexRatio);
+    if (freeLength) detail::eigenRatios3(stiffBatch, queued, stiffRatio);
+    for (int k = 0; k < queued; ++k) {
+      const double dex = std::sqrt(dexRatio[k]);
+      const double stiff = freeLength ? stiffRatio[k] : dexRatio[k];  // Uniform: K = Ab Ab^T
+      acc.sumJ += dex, acc.sumK += stiff;
+      acc.minJ = std::min(acc.minJ, dex), acc.minK = std::min(acc.minK, stiff);
+    }
+    queued = 0;
+  };
   const int n = samples_.size();
   for (int j = 0; j < n; ++j) {
     const Pose& x = samples_.poses[static_cast<size_t>(j)];
     const double cth = samples_.cos_theta[static_cast<size_t>(j)],
                  sth = samples_.sin_theta[static_cast<size_t>(j)];
     Mat34 A;
-    Vec4 k;
+    Vec4 len;
     bool ok = true;
     double worstAngle = kInf;
     int worstCable = -1;
@@ -261,10 +254,10 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
       }
       const double l = std::sqrt(l2);
       // Ennaiem (2)-(4): n_i = Rot(sigma theta_i) d_i / D_i, sin theta = R_p / D, cos = L / D.
-      const double s = sig[i] * rad[i];
-      const double ux = (l * dx - s * dy) / D2, uy = (s * dx + l * dy) / D2;
+      const double s = sig[i] * rad[i], invD2 = 1.0 / D2;
+      const double ux = (l * dx - s * dy) * invD2, uy = (s * dx + l * dy) * invD2;
       A(0, i) = ux, A(1, i) = uy, A(2, i) = rx * uy - ry * ux;  // (6)
-      k[i] = options_.stiffness == StiffnessWeights::FreeLength ? 1.0 / l : kConst[i];
+      len[i] = l;
       if (check[i]) {
         const double mx = cth * mEdge[i][0] - sth * mEdge[i][1],
                      my = sth * mEdge[i][0] + cth * mEdge[i][1];
@@ -298,22 +291,29 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
       w[2] = izz * al + (cx * fy - cy * fx) - wext[2];
     }
     // Ennaiem (7): T = A^+ w + lambda N, N the signed minors (A N = 0).
+    // Signed minors from the 2x2 minors of the last two rows: det of columns i < j < k is
+    // x_i m_jk - x_j m_ik + x_k m_ij with m_ij = y_i z_j - y_j z_i.
+    const double m01 = A(1, 0) * A(2, 1) - A(1, 1) * A(2, 0),
+                 m02 = A(1, 0) * A(2, 2) - A(1, 2) * A(2, 0);
+    const double m03 = A(1, 0) * A(2, 3) - A(1, 3) * A(2, 0),
+                 m12 = A(1, 1) * A(2, 2) - A(1, 2) * A(2, 1);
+    const double m13 = A(1, 1) * A(2, 3) - A(1, 3) * A(2, 1),
+                 m23 = A(1, 2) * A(2, 3) - A(1, 3) * A(2, 2);
     Vec4 N;
-    for (int s = 0; s < 4; ++s) {
-      Eigen::Matrix3d B;
-      for (int c = 0, q = 0; c < 4; ++c)
-        if (c != s) B.col(q++) = A.col(c);
-      N[s] = (s % 2 == 0 ? 1.0 : -1.0) * B.determinant();
-    }
+    N[0] = A(0, 1) * m23 - A(0, 2) * m13 + A(0, 3) * m12;
+    N[1] = -(A(0, 0) * m23 - A(0, 2) * m03 + A(0, 3) * m02);
+    N[2] = A(0, 0) * m13 - A(0, 1) * m03 + A(0, 3) * m01;
+    N[3] = -(A(0, 0) * m12 - A(0, 1) * m02 + A(0, 2) * m01);
     const double nn = N.norm();
     // A^+ w = A^T G^-1 w with G = A A^T; by Cauchy-Binet det G = |N|^2 (sum of squared minors).
-    const Eigen::Matrix3d G = A * A.transpose();
+    Eigen::Matrix3d G;
+    G(0, 0) = A.row(0).squaredNorm(), G(1, 1) = A.row(1).squaredNorm(),
+         G(2, 2) = A.row(2).squaredNorm();
+    G(0, 1) = G(1, 0) = A.row(0).dot(A.row(1)), G(0, 2) = G(2, 0) = A.row(0).dot(A.row(2));
+    G(1, 2) = G(2, 1) = A.row(1).dot(A.row(2));
     const double detG = nn * nn;
     const bool regular = nn > 0 && detG > 1e-14 * G.trace() * G.trace() * G.trace();
-    if (regular) {
-      N /= nn;
-      if (N.sum() < 0) N = -N;
-    }
+    if (regular) N *= (N.sum() < 0 ? -1.0 : 1.0) / nn;
     Eigen::Matrix3d adj;  // adjugate of the symmetric G
     adj(0, 0) = G(1, 1) * G(2, 2) - G(1, 2) * G(1, 2);
     adj(1, 1) = G(0, 0) * G(2, 2) - G(0, 2) * G(0, 2);
@@ -321,11 +321,12 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
     adj(0, 1) = adj(1, 0) = G(0, 2) * G(1, 2) - G(0, 1) * G(2, 2);
     adj(0, 2) = adj(2, 0) = G(0, 1) * G(1, 2) - G(0, 2) * G(1, 1);
     adj(1, 2) = adj(2, 1) = G(0, 1) * G(0, 2) - G(0, 0) * G(1, 2);
-    const Vec4 tp = regular ? Vec4(A.transpose() * (adj * w) / detG) : Vec4::Zero();
+    const Vec4 tp = regular ? Vec4(A.transpose() * (adj * w) * (1.0 / detG)) : Vec4::Zero();
     double lo = regular ? -kInf : kInf, hi = regular ? kInf : -kInf;
     for (int i = 0; i < 4; ++i) {  // (8)
       if (std::abs(N[i]) > 1e-12) {
-        const double a = (fmin[i] - tp[i]) / N[i], bb = (fmax[i] - tp[i]) / N[i];
+        const double inv = 1.0 / N[i];
+        const double a = (fmin[i] - tp[i]) * inv, bb = (fmax[i] - tp[i]) * inv;
         lo = std::max(lo, std::min(a, bb));
         hi = std::min(hi, std::max(a, bb));
       } else if (tp[i] < fmin[i] || tp[i] > fmax[i]) {
@@ -344,15 +345,28 @@ TaskEvaluation TaskEvaluator::evaluateFast(const RobotModel& model) const {
       lambda = 0.5 * (lo + hi);
     }
     const Vec4 T = tp + lambda * N;
-    acc.tensions(CableVector(T), feasible, feasible ? (hi - lo) * N.cwiseAbs().minCoeff() : 0.0);
-    // (10)-(13): J_h = -A_bar^T with the rotational row of A divided by L.
-    Mat34 Ab = A;
-    Ab.row(2) *= invL;
-    const double dex = std::sqrt(eigenRatio3(Ab * Ab.transpose()));
-    const double stiff = eigenRatio3(Ab * k.asDiagonal() * Ab.transpose());
-    acc.sumJ += dex, acc.sumK += stiff;
-    acc.minJ = std::min(acc.minJ, dex), acc.minK = std::min(acc.minK, stiff);
+    acc.tensions(T, feasible, feasible ? (hi - lo) * N.cwiseAbs().minCoeff() : 0.0);
+    // (10)-(13): J_h = -A_bar^T with the rotational row of A divided by L, so A_bar A_bar^T is G
+    // with its last row and column divided by L; K = A_bar diag(k) A_bar^T with k_i = 1 / l_i
+    // scaled by l_1 l_2 l_3 l_4 (the ratio is scale-free; the products avoid four divisions).
+    dexBatch.set(queued, G(0, 0), G(1, 1), G(2, 2) * invL * invL, G(0, 1), G(0, 2) * invL,
+                 G(1, 2) * invL);
+    if (freeLength) {
+      const double k[4] = {len[1] * len[2] * len[3], len[0] * len[2] * len[3],
+                           len[0] * len[1] * len[3], len[0] * len[1] * len[2]};
+      double s00 = 0, s11 = 0, s22 = 0, s01 = 0, s02 = 0, s12 = 0;
+      for (int i = 0; i < 4; ++i) {
+        const double a0 = A(0, i), a1 = A(1, i), a2 = A(2, i) * invL;
+        const double k0 = k[i] * a0, k1 = k[i] * a1, k2 = k[i] * a2;
+        s00 += k0 * a0, s11 += k1 * a1, s22 += k2 * a2, s01 += k0 * a1, s02 += k0 * a2,
+            s12 += k1 * a2;
+      }
+      stiffBatch.set(queued, s00, s11, s22, s01, s02, s12);
+    }
+    ++queued;
+    if (queued == detail::Sym3Batch::kCapacity) flush();
   }
+  flush();
   acc.store(n, acc.aminCable >= 0 ? angleOfKey(acc.amin) : kNaN, e);
   finish(model, e);
   return e;
