@@ -716,6 +716,14 @@ int cmdTask(const TaskArgs& a) {
       writeRows(dir + "pareto.csv", header + "C1,C2,C3", rows);
       files.push_back(dir + "pareto.csv");
       if (!front.front.empty()) {
+        std::vector<std::array<double, 3>> pts;
+        for (int i : front.front)
+          pts.push_back({front.objectives(i, 0), front.objectives(i, 1), front.objectives(i, 2)});
+        Scatter3Options so;
+        so.title = "Fig. 6: Pareto front of (14) (NSGA-II)";
+        so.labels = {"C1 (cable tension)", "C2 (elastic stiffness)", "C3 (dexterity)"};
+        scatter3(pts, dir + "fig6_pareto", so);
+        files.push_back(dir + "fig6_pareto.png"), files.push_back(dir + "fig6_pareto.svg");
         LinePlotOptions o;
         const std::array<std::tuple<LineSeries*, const char*, const char*, const char*>, 3> pr{
             {{&p12, "fig7_c1_c2", "C1 (cable tension)", "C2 (elastic stiffness)"},
@@ -736,30 +744,28 @@ int cmdTask(const TaskArgs& a) {
                         c.evaluation.c2, c.evaluation.c3, c.evaluation.feasible() ? 1.0 : 0.0});
       writeRows(dir + "weight_map.csv", "beta1,beta2,beta3,F,C1,C2,C3,feasible", rows);
       files.push_back(dir + "weight_map.csv");
-      // Fig. 8 (a)-(d): one curve per beta2 against beta1.
+      // Fig. 8 (a)-(d): each quantity over the (beta1, beta2) simplex, beta3 = 1 - beta1 - beta2.
       const char* names[] = {"C1", "C2", "C3", "F"};
+      const char* what[] = {"cable tension criterion C1 (11)",
+                            "elastic stiffness criterion C2 (12)", "dexterity criterion C3 (13)",
+                            "objective F (19)"};
+      std::vector<double> b1, b2;
+      for (const auto& c : map) b1.push_back(c.weights[0]), b2.push_back(c.weights[1]);
       for (int q = 0; q < 4; ++q) {
-        std::vector<LineSeries> curves;
-        for (const auto& c : map) {
-          const std::string title = fmt::format("beta2 = {:.2f}", c.weights[1]);
-          auto it = std::find_if(curves.begin(), curves.end(),
-                                 [&](const LineSeries& l) { return l.title == title; });
-          if (it == curves.end()) curves.push_back({title, {}, {}, "lines"}), it = curves.end() - 1;
-          const double v = q == 0   ? c.evaluation.c1
-                           : q == 1 ? c.evaluation.c2
-                           : q == 2 ? c.evaluation.c3
-                                    : c.objective;
-          it->x.push_back(c.weights[0]), it->y.push_back(v);
-        }
-        LinePlotOptions o;
-        o.title = fmt::format(
-            "Fig. 8({}): {} of the PSO optimum against beta1 (beta3 = 1 - beta1 - beta2)",
-            char('a' + q), names[q]);
+        std::vector<double> v;
+        for (const auto& c : map)
+          v.push_back(q == 0   ? c.evaluation.c1
+                      : q == 1 ? c.evaluation.c2
+                      : q == 2 ? c.evaluation.c3
+                               : c.objective);
+        ValueMapOptions o;
+        o.title = fmt::format("Fig. 8({}): {} of the PSO optimum (beta3 = 1 - beta1 - beta2)",
+                              char('a' + q), what[q]);
         o.xlabel = "beta1";
-        o.ylabel = names[q];
-        o.xrange = {0, 1};
+        o.ylabel = "beta2";
+        o.label = names[q];
         const std::string stem = fmt::format("fig8{}_{}", char('a' + q), names[q]);
-        linePlot(curves, dir + stem, o);
+        valueMap(b1, b2, v, dir + stem, o);
         files.push_back(dir + stem + ".png"), files.push_back(dir + stem + ".svg");
       }
     }

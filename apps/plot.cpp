@@ -2,11 +2,14 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
+#include <array>
 #include <cmath>
 #include <cstdio>
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 
 #include "cablekit/error.hpp"
 
@@ -172,6 +175,111 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
   s << "\n";
   s.close();
   renderGnuplot("line plot", gp, stem, 900, 650, {dat});
+}
+
+namespace {
+
+/// The sorted distinct values of v (merged within 1e-9 of the range) and the uniform step between
+/// them; throws when they are not evenly spaced.
+std::vector<double> uniformAxis(const std::vector<double>& v, const char* name, double& step) {
+  std::vector<double> u = v;
+  std::sort(u.begin(), u.end());
+  const double tol = 1e-9 * std::max(1.0, u.back() - u.front());
+  u.erase(std::unique(u.begin(), u.end(), [&](double a, double b) { return b - a <= tol; }),
+          u.end());
+  step = u.size() > 1 ? (u.back() - u.front()) / static_cast<double>(u.size() - 1) : 1.0;
+  for (size_t i = 0; i < u.size(); ++i)
+    if (std::abs(u[i] - (u.front() + static_cast<double>(i) * step)) > 1e-6 * step)
+      throw Error(fmt::format("value map: the {} values are not on a uniform grid ({} is off)",
+                              name, u[i]));
+  return u;
+}
+
+}  // namespace
+
+void valueMap(const std::vector<double>& x, const std::vector<double>& y,
+              const std::vector<double>& v, const std::string& stem, const ValueMapOptions& o) {
+  if (x.empty() || x.size() != y.size() || x.size() != v.size())
+    throw Error(fmt::format("value map: {} x, {} y and {} values", x.size(), y.size(), v.size()));
+  double dx = 1, dy = 1;
+  const std::vector<double> xs = uniformAxis(x, "x", dx), ys = uniformAxis(y, "y", dy);
+  const size_t nx = xs.size(), ny = ys.size();
+  std::vector<double> cell(nx * ny, std::numeric_limits<double>::quiet_NaN());
+  for (size_t k = 0; k < x.size(); ++k) {
+    const auto i = static_cast<size_t>(std::lround((x[k] - xs.front()) / dx));
+    const auto j = static_cast<size_t>(std::lround((y[k] - ys.front()) / dy));
+    cell[j * nx + i] = v[k];
+  }
+  const std::string dat = stem + ".dat", gp = stem + ".gp";
+  {
+    std::ofstream out(dat);
+    if (!out) throw Error("value map: cannot write " + dat);
+    for (size_t j = 0; j < ny; ++j) {
+      for (size_t i = 0; i < nx; ++i) {
+        const double c = cell[j * nx + i];
+        out << fmt::format("{:.9g} {:.9g} ", xs[i], ys[j])
+            << (std::isfinite(c) ? fmt::format("{:.9g}", c) : std::string("NaN")) << '\n';
+      }
+      out << '\n';
+    }
+  }
+  std::ofstream s(gp);
+  s << "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
+    << "set xlabel " << gnuplotQuoted(o.xlabel) << " noenhanced\n"
+    << "set ylabel " << gnuplotQuoted(o.ylabel) << " noenhanced\n"
+    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n"
+    << "set cblabel " << gnuplotQuoted(o.label) << " noenhanced\n"
+    << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
+       "'#a50026')\n"
+    << (o.colour_range[0] < o.colour_range[1]
+            ? fmt::format("set cbrange [{}:{}]\n", o.colour_range[0], o.colour_range[1])
+            : std::string())
+    << fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", xs.front() - dx / 2,
+                   xs.back() + dx / 2, ys.front() - dy / 2, ys.back() + dy / 2)
+    << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image\n";
+  s.close();
+  renderGnuplot("value map", gp, stem, 850, 750, {dat});
+}
+
+void scatter3(const std::vector<std::array<double, 3>>& points, const std::string& stem,
+              const Scatter3Options& o) {
+  if (points.empty()) throw Error("3-D scatter: no points to draw");
+  std::array<double, 3> lo{}, hi{};
+  for (int c = 0; c < 3; ++c) {
+    lo[static_cast<size_t>(c)] = hi[static_cast<size_t>(c)] =
+        points.front()[static_cast<size_t>(c)];
+    for (const auto& p : points)
+      lo[static_cast<size_t>(c)] = std::min(lo[static_cast<size_t>(c)], p[static_cast<size_t>(c)]),
+      hi[static_cast<size_t>(c)] = std::max(hi[static_cast<size_t>(c)], p[static_cast<size_t>(c)]);
+  }
+  // Each axis padded by 5 % (at least 1e-3); the shadows lie on the low x, high y and low z planes.
+  for (size_t c = 0; c < 3; ++c) {
+    const double pad = std::max(0.05 * (hi[c] - lo[c]), 1e-3);
+    lo[c] -= pad, hi[c] += pad;
+  }
+  const std::string dat = stem + ".dat", gp = stem + ".gp";
+  {
+    std::ofstream out(dat);
+    if (!out) throw Error("3-D scatter: cannot write " + dat);
+    for (const auto& p : points) out << fmt::format("{:.9g} {:.9g} {:.9g}\n", p[0], p[1], p[2]);
+  }
+  std::ofstream s(gp);
+  s << "set key top left box opaque\nset grid\nset border 4095\nset ticslevel 0\nset view 62, 38\n"
+    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n"
+    << "set xlabel " << gnuplotQuoted(o.labels[0]) << " noenhanced\n"
+    << "set ylabel " << gnuplotQuoted(o.labels[1]) << " noenhanced\n"
+    << "set zlabel " << gnuplotQuoted(o.labels[2]) << " rotate parallel noenhanced\n"
+    << fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\nset zrange [{}:{}]\n", lo[0], hi[0],
+                   lo[1], hi[1], lo[2], hi[2])
+    << "splot " << gnuplotQuoted(dat) << fmt::format(" using ({}):2:3", lo[0])
+    << " with points pt 7 ps 0.6 lc rgb '#bbbbbb' notitle, " << gnuplotQuoted(dat)
+    << fmt::format(" using 1:({}):3", hi[1])
+    << " with points pt 7 ps 0.6 lc rgb '#bbbbbb' notitle, " << gnuplotQuoted(dat)
+    << fmt::format(" using 1:2:({})", lo[2])
+    << " with points pt 7 ps 0.6 lc rgb '#bbbbbb' notitle, " << gnuplotQuoted(dat)
+    << " using 1:2:3 with points pt 7 ps 1.2 lc rgb '#1f4e9c' title 'non-dominated designs'\n";
+  s.close();
+  renderGnuplot("3-D scatter", gp, stem, 900, 800, {dat});
 }
 
 }  // namespace cablekit::cli

@@ -66,4 +66,31 @@ struct LinePlotOptions {
 void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
               const LinePlotOptions& options);
 
+/// Titles of a map of values over two parameters.
+struct ValueMapOptions {
+  std::string title;
+  std::string xlabel;
+  std::string ylabel;
+  std::string label;                         ///< Colour-bar label.
+  std::array<double, 2> colour_range{0, 0};  ///< Equal ends: automatic.
+};
+
+/// Writes `stem`.png and `stem`.svg: v[k] at (x[k], y[k]) as colour cells on the uniform grid
+/// the points lie on (grid cells without a point, e.g. outside a simplex, stay blank). Throws
+/// cablekit::Error when the sizes differ, a value is not on a uniform grid, or gnuplot fails.
+void valueMap(const std::vector<double>& x, const std::vector<double>& y,
+              const std::vector<double>& v, const std::string& stem, const ValueMapOptions& o);
+
+/// Titles of a 3-D scatter plot.
+struct Scatter3Options {
+  std::string title;
+  std::array<std::string, 3> labels;  ///< Axis labels x, y, z.
+};
+
+/// Writes `stem`.png and `stem`.svg: the points in 3-D (a perspective view) with their
+/// projections on the three coordinate planes as grey shadows. Throws cablekit::Error when
+/// there are no points or gnuplot fails.
+void scatter3(const std::vector<std::array<double, 3>>& points, const std::string& stem,
+              const Scatter3Options& o);
+
 }  // namespace cablekit::cli

@@ -3,12 +3,16 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <algorithm>
 #include <array>
 #include <cstdio>
 #include <filesystem>
 #include <fstream>
+#include <map>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_run.hpp"
 
@@ -45,6 +49,8 @@ TEST(CliDesignTask, TinyRunWritesARobotTheReportAndTheFigures) {
                         "profile.csv", "fig9a_tensions.svg", "fig9bc_stiffness_dexterity.png",
                         "pareto.csv", "weight_map.csv", "fig8d_F.png"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
+  for (const char* f : {"fig6_pareto.png", "fig6_pareto.svg", "fig8a_C1.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   // The design is a robot the other commands accept, with the optimised pulleys.
   const CliRun show = run("show " + dir + "/design.yaml --json", false);
   ASSERT_EQ(show.status, 0) << show.out;
@@ -62,6 +68,82 @@ TEST(CliDesignTask, TinyRunWritesARobotTheReportAndTheFigures) {
           false);
   ASSERT_EQ(again.status, 0);
   EXPECT_EQ(json::parse(again.out).at("design"), j.at("design"));
+}
+
+/// Columns of a CSV file with a header line, by name.
+std::map<std::string, std::vector<double>> readCsv(const std::string& path) {
+  std::ifstream in(path);
+  std::string line;
+  std::getline(in, line);
+  std::vector<std::string> names;
+  for (std::stringstream ss(line); std::getline(ss, line, ',');) names.push_back(line);
+  std::map<std::string, std::vector<double>> cols;
+  while (std::getline(in, line)) {
+    std::stringstream ss(line);
+    std::string cell;
+    for (size_t i = 0; std::getline(ss, cell, ','); ++i)
+      cols[names.at(i)].push_back(std::stod(cell));
+  }
+  return cols;
+}
+
+TEST(CliDesignTask, BothReadingsOfC1FollowFromTheWrittenTensionProfile) {
+  // (11) read as mean_i(mean_j T_i / T_max) ("bound") and as mean_i(mean_j T_i / max_j T_i)
+  // ("per-cable-max"), recomputed here from the Fig. 9 tensions of profile.csv.
+  const std::string dir = ::testing::TempDir() + "/cablekit_design_c1";
+  std::filesystem::remove_all(dir);
+  const CliRun r =
+      run("design task --population 8 --generations 2 --seed 5 --c1 per-cable-max "
+          "--weights 1,0,0 --quiet --json --out " +
+              dir,
+          false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const json e = json::parse(r.out).at("evaluation");
+  const auto cols = readCsv(dir + "/profile.csv");
+  ASSERT_EQ(cols.at("T1").size(), 331u);
+  double bound = 0, perCable = 0;
+  const double tmax = 15.0;  // Table 1
+  for (const char* c : {"T1", "T2", "T3", "T4"}) {
+    double sum = 0, peak = 0;
+    for (double t : cols.at(c)) sum += std::clamp(t, 0.0, tmax), peak = std::max(peak, t);
+    const double mean = sum / static_cast<double>(cols.at(c).size());
+    bound += mean / tmax / 4, perCable += mean / peak / 4;
+  }
+  EXPECT_NEAR(e.at("C1").get<double>(), perCable, 1e-9);
+  EXPECT_NEAR(e.at("C1_per_cable_max").get<double>(), perCable, 1e-9);
+  EXPECT_NEAR(e.at("C1_bound").get<double>(), bound, 1e-9);
+  EXPECT_NEAR(e.at("weighted").get<double>(), perCable, 1e-9);  // beta = (1, 0, 0)
+  // The same design read the other way.
+  const CliRun b = run(
+      "design task --quiet --json --c1 bound --weights 1,0,0 --evaluate " + dir + "/design.yaml",
+      false);
+  ASSERT_EQ(b.status, 0) << b.out;
+  EXPECT_NEAR(json::parse(b.out).at("evaluation").at("C1").get<double>(), bound, 1e-9);
+}
+
+TEST(CliDesignTask, WeightMapCellsAreWeightedSumsOfTheirCriteria) {
+  const std::string dir = ::testing::TempDir() + "/cablekit_design_map";
+  std::filesystem::remove_all(dir);
+  const CliRun r =
+      run("design task --population 8 --generations 1 --weight-map 0.25 "
+          "--map-generations 2 --quiet --json --out " +
+              dir,
+          false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  const auto m = readCsv(dir + "/weight_map.csv");
+  ASSERT_EQ(m.at("F").size(), 15u);  // (b1, b2) on a 0.25 grid with b3 >= 0: 5 + 4 + 3 + 2 + 1
+  for (size_t k = 0; k < m.at("F").size(); ++k) {
+    const double b1 = m.at("beta1")[k], b2 = m.at("beta2")[k], b3 = m.at("beta3")[k];
+    EXPECT_NEAR(b1 + b2 + b3, 1.0, 1e-12);
+    const double weighted = b1 * m.at("C1")[k] + b2 * m.at("C2")[k] + b3 * m.at("C3")[k];
+    // (19): F is the weighted sum, plus the penalties of (15)-(17) for an infeasible optimum.
+    if (m.at("feasible")[k] == 1)
+      EXPECT_NEAR(m.at("F")[k], weighted, 1e-7) << k;
+    else
+      EXPECT_GE(m.at("F")[k], weighted + 10.0) << k;
+  }
+  for (const char* f : {"fig8a_C1.png", "fig8b_C2.svg", "fig8c_C3.png", "fig8d_F.svg"})
+    EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
 }
 
 TEST(CliDesignTask, BadInputIsReported) {

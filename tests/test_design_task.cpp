@@ -279,6 +279,45 @@ TEST(TaskEvaluation, AnglesAgreeWithTheIndicesLayer) {
   }
 }
 
+TEST(TaskEvaluation, FrameConstraintAsPenaltyAndAsProjection) {
+  // (17) with P1 moved into the frame's interior, 175 mm from the left edge and 185 mm from the
+  // bottom one: as a penalty, one violating pulley adds psi (1 + 1/4) (graded) or psi; as a
+  // projection, P1 is moved onto the nearest edge and nothing is violated.
+  DesignFamily f = loadDesignFamily("ennaiem");
+  Eigen::VectorXd p = paperDesign();
+  p[1] = -0.385, p[7] = 0.385;  // I* within Table 2
+  p[0] = -0.2, p[1] = -0.2;
+  const TaskSamples samples = taskSamples(loadTrajectory("ennaiem_figure8"));
+  f.frame.mode = FrameConstraint::Mode::Penalty;
+  TaskOptions o;
+  {
+    const TaskEvaluation e = TaskEvaluator(f, samples, o).evaluate(p);
+    EXPECT_EQ(e.frame_violations, 1);
+    EXPECT_NEAR(e.max_frame_distance, 0.175, 1e-12);
+    EXPECT_NEAR(e.penalty_frame, o.penalty * 1.25, 1e-12);
+    EXPECT_NEAR(e.objective, e.weighted + e.penalty_tension + e.penalty_angle + e.penalty_frame,
+                1e-12);
+    EXPECT_FALSE(e.feasible());
+  }
+  o.graded_penalty = false;
+  EXPECT_NEAR(TaskEvaluator(f, samples, o).evaluate(p).penalty_frame, o.penalty, 0);
+  // Within the tolerance of the boundary: no penalty.
+  Eigen::VectorXd q = p;
+  q[0] = -0.375 + 0.4 * f.frame.tolerance;
+  EXPECT_EQ(TaskEvaluator(f, samples, o).evaluate(q).frame_violations, 0);
+  f.frame.mode = FrameConstraint::Mode::Project;
+  const RobotModel m = f.model(p);
+  EXPECT_NEAR(m.cable(0).exit.point.x(), -0.375, 1e-15);
+  EXPECT_NEAR(m.cable(0).exit.point.y(), -0.2, 1e-15);
+  const TaskEvaluation e = TaskEvaluator(f, samples, o).evaluate(p);
+  EXPECT_EQ(e.frame_violations, 0);
+  EXPECT_EQ(e.penalty_frame, 0.0);
+  // The projected design is the design with P1 on the edge, evaluated as such.
+  Eigen::VectorXd onEdge = p;
+  onEdge[0] = -0.375;
+  EXPECT_NEAR(e.objective, TaskEvaluator(f, samples, o).evaluate(onEdge).objective, 1e-12);
+}
+
 TEST(TaskEvaluation, PaperDesignOnTheFigureEight) {
   // Table 3: F = 0.35, C1 = 0.124, C2 = 0.588, C3 = 0.3 on the recorded task (not published);
   // here on the built-in figure-eight. Printed for docs/task-design.md.
