@@ -14,6 +14,7 @@
 #include "cablekit/control/force_control.hpp"
 #include "cablekit/control/force_field.hpp"
 #include "cablekit/control/pose_estimator.hpp"
+#include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "support.hpp"
 
@@ -39,37 +40,30 @@ struct WallRun {
 WallRun runWallExperiment(SaturationMode mode, bool elongation_compensation = true) {
   const RobotModel model = loadRobot("sophia3");
   const DriveMap drives(model);
-  ForceControlOptions fo;
-  fo.saturation = mode;
-  fo.f_min = CableVector::Constant(3, 5.0);  // thesis 5.7
-  fo.f_max = CableVector::Constant(3, 100.0);
-  ForceController force(model, drives, fo);
+  const WallExperiment ex;  // path, wall, bounds and hand of thesis 5.7 (wall_experiment.hpp)
+  ForceController force(model, drives, ex.forceOptions(mode, 3));
   PoseEstimatorOptions po;
   po.elongation_compensation = elongation_compensation;
   PoseEstimator estimator(model, drives, po);
-  const VirtualWall wall;  // defaults are those of 5.7
 
   SimulatorOptions so;
   so.cable_damping_time = 4e-2;  // damps the cable-drum modes of the torque-driven winches
   so.viscous_friction = 1e-4;
   Simulator sim(model, so);
-  const Vec2 x2(0.085, 0.0), x1(-0.015, 0.0);
   Pose p0(2);
-  p0 << x2.x(), x2.y();
+  p0 << ex.from.x(), ex.from.y();
   ForceCommand cmd;
   force.cycle(p0, model.homeBlocks(), Wrench::Zero(2), 0.0, cmd);
   sim.reset(p0, cmd.f);
   estimator.reset(p0);
 
   // The hand: a stiff spring-damper to a point moving along the path (minimum jerk, 4.8 s), then
-  // held 0.5 s at x1.
-  const double k_hand = 1e5, c_hand = 300, T = 4.8;
+  // held 0.5 s at x1 (WallExperiment::handForce).
   const int steps_per_control = 10;  // 10 kHz physics, 1 kHz control
-  const double phi = std::numbers::pi / 6;
   WallRun r;
-  double sumAngle = 0, sumRatio = 0;
+  WallStatistics stats(ex.f_max);
   CableVector tau = cmd.torque;
-  for (int k = 0; sim.state().time < T + 0.5; ++k) {
+  for (int k = 0; sim.state().time < ex.move_time + ex.hold_time; ++k) {
     if (k % steps_per_control == 0) {
       Pose x;
       // Pose from the motor angles, stretched by the commanded tensions (thesis footnote 9); when
@@ -79,7 +73,7 @@ WallRun runWallExperiment(SaturationMode mode, bool elongation_compensation = tr
         ++r.stale_poses;
       r.max_pose_error = std::max(r.max_pose_error, (x - sim.state().pose).norm());
       FieldOutput field;
-      wall.evaluate(Vec2(x[0], x[1]), Vec2::Zero(), field);
+      ex.wall.evaluate(Vec2(x[0], x[1]), Vec2::Zero(), field);
       const ForceControlStatus st = force.cycle(
           x, model.homeBlocks(), planarForceWrench(model.motion(), field.force), 0.0, cmd);
       EXPECT_NE(st, ForceControlStatus::Infeasible);
@@ -88,39 +82,28 @@ WallRun runWallExperiment(SaturationMode mode, bool elongation_compensation = tr
       const SimulatorOutputs& out = sim.outputs();
       const Wrench& F = out.cable_wrench;
       r.max_tension = std::max(r.max_tension, out.tension.maxCoeff());
-      r.max_ideal_tension = std::max(r.max_ideal_tension, cmd.f_ideal.maxCoeff());
-      const double Fid = field.force.norm();
       if (field.distance <= 0 && x[0] > 0.005) {
         r.free_max_force = std::max(r.free_max_force, F.norm());
         r.free_min_tension = std::min(r.free_min_tension, out.tension.minCoeff());
-      } else if (Fid > 20.0) {  // well inside: compare directions
-        const double err = std::atan2(F[1], F[0]) - phi;
-        if (cmd.f_ideal.maxCoeff() > 100.0 + 5.0) {
-          ++r.saturated_samples;
-          sumAngle += err;
-          sumRatio += F.norm() / Fid;
-        } else if (cmd.f_ideal.maxCoeff() < 95.0) {
-          ++r.unsaturated_wall_samples;
-          r.unsat_max_angle_error = std::max(r.unsat_max_angle_error, std::abs(err));
-        }
       }
+      stats.add({field.force, Vec2(F[0], F[1]), field.distance, cmd.f_ideal.maxCoeff()});
     }
-    const double t = sim.state().time, tau_n = std::min(t / T, 1.0);
-    const double s = 10 * std::pow(tau_n, 3) - 15 * std::pow(tau_n, 4) + 6 * std::pow(tau_n, 5);
-    const Vec2 hand = x2 + s * (x1 - x2);
+    const double t = sim.state().time;
     const Vec2 p(sim.state().pose[0], sim.state().pose[1]);
     const Vec2 v(sim.state().twist[0], sim.state().twist[1]);
-    const Vec2 w = k_hand * (hand - p) - c_hand * v;
-    const SimulatorStatus ss = sim.step(tau, planarForceWrench(model.motion(), w));
+    const SimulatorStatus ss =
+        sim.step(tau, planarForceWrench(model.motion(), ex.handForce(t, p, v)));
     if (ss != SimulatorStatus::Ok) {
       ADD_FAILURE() << "simulator: " << toString(ss) << " at t = " << t;
       break;
     }
   }
-  if (r.saturated_samples > 0) {
-    r.sat_mean_angle_error = sumAngle / r.saturated_samples;
-    r.sat_mean_ratio = sumRatio / r.saturated_samples;
-  }
+  r.saturated_samples = stats.saturatedSamples();
+  r.unsaturated_wall_samples = stats.unsaturatedSamples();
+  r.unsat_max_angle_error = stats.unsaturatedMaxAngleError();
+  r.sat_mean_angle_error = stats.saturatedMeanAngleError();
+  r.sat_mean_ratio = stats.saturatedMeanRatio();
+  r.max_ideal_tension = stats.maxIdealTension();
   return r;
 }
 
