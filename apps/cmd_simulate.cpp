@@ -1,7 +1,8 @@
-// cablekit simulate: an exercise followed by a controller on the simulated robot (issue 5,
-// "Measures"; docs/simulate.md). Physics and control at their own rates (Runner), encoders sampled
-// as the drives do, the patient's hand as a scripted wrench; prints Ennaiem Table 4 tracking
-// errors, the largest tension and the real-time factor.
+// cablekit simulate: an exercise followed by a controller on the simulated robot (issue 5, "The
+// virtual device", "Measures"; docs/simulate.md). The set-up, the multi-rate loop, the record, the
+// measures (Ennaiem Table 4 tracking errors, ISO 9283 AP/RP and CUBE^2 eq. (12) at the exercise's
+// rest points), the CSV and the plots are shared; each controller (joint, force, tunnel, wall) is a
+// SimController of simulate_controllers.cpp.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -9,6 +10,7 @@
 #include <chrono>
 #include <cmath>
 #include <fstream>
+#include <map>
 #include <memory>
 #include <nlohmann/json.hpp>
 #include <string>
@@ -16,7 +18,6 @@
 
 #include "cablekit/control/drives.hpp"
 #include "cablekit/control/exercises.hpp"
-#include "cablekit/control/joint_pid.hpp"
 #include "cablekit/control/trajectory.hpp"
 #include "cablekit/dynamics/hand.hpp"
 #include "cablekit/dynamics/measures.hpp"
@@ -29,34 +30,19 @@
 #include "common.hpp"
 #include "format.hpp"
 #include "plot.hpp"
+#include "simulate.hpp"
 
 namespace cablekit::cli {
 namespace {
 
 using nlohmann::json;
 
-struct SimulateArgs {
-  RobotArgs robot;
-  std::string exercise;
-  std::string controller = "joint";
-  double physics_rate = 10000.0;
-  double control_rate = 1000.0;
-  std::string hand = "none";
-  double hand_start = 1.0;
-  double hand_end = 2.0;
-  double hand_force = 5.0;
-  double duration = 0.0;
-  double bandwidth = 25.0;
-  double torque_limit = 10.0;
-  std::string feed_forward = "dynamic";
-  std::string out;
-};
-
 /// Everything recorded at the end of every control cycle.
 struct Record {
   std::vector<double> t;
   std::vector<Pose> reference, simulated;
   std::vector<double> tension;  // cycles x cables, row-major
+  std::vector<double> extra;    // cycles x extra columns, row-major
 };
 
 json statsJson(const ErrorStatistics& s) {
@@ -67,19 +53,23 @@ json statsJson(const ErrorStatistics& s) {
           {"max_absolute", s.max_absolute}};
 }
 
-HandOptions handOptions(const SimulateArgs& a, const RobotModel& model, const Pose& start) {
+/// The scripted hand of --hand (none, spring, push, hold; follow is added by the loop).
+HandOptions handOptions(const SimulateArgs& a, const std::string& hand, const RobotModel& model,
+                        const Pose& start) {
   HandOptions h;
-  if (a.hand == "none") return h;
+  if (hand == "none" || hand == "follow") return h;
   if (!(std::isfinite(a.hand_start) && std::isfinite(a.hand_end) && a.hand_start >= 0 &&
         a.hand_end > a.hand_start))
-    throw Error("--hand-start, --hand-end: need 0 <= start < end (s), finite");
+    throw Error(fmt::format("--hand-start {}, --hand-end {}: need 0 <= start < end (s), finite",
+                            a.hand_start, a.hand_end));
   h.start_time = a.hand_start;
   h.end_time = a.hand_end;
-  if (a.hand == "spring") {
+  if (hand == "spring") {
     h.type = HandOptions::Type::SpringDamper;
     h.target = start;  // the hand pulls back toward where the exercise began
-  } else if (a.hand == "push") {
-    if (!std::isfinite(a.hand_force)) throw Error("--hand-force must be finite (N)");
+  } else if (hand == "push") {
+    if (!std::isfinite(a.hand_force))
+      throw Error(fmt::format("--hand-force {}: must be finite (N)", a.hand_force));
     h.type = HandOptions::Type::Push;
     h.push = Wrench::Zero(model.dof());
     h.push[0] = a.hand_force;
@@ -87,19 +77,35 @@ HandOptions handOptions(const SimulateArgs& a, const RobotModel& model, const Po
     h.type = HandOptions::Type::Hold;
   }
   const std::string why = h.validate(model);
-  if (!why.empty()) throw Error("--hand " + a.hand + ": " + why);
+  if (!why.empty()) throw Error("--hand " + hand + ": " + why);
   return h;
 }
 
-void writeCsv(const std::string& path, const RobotModel& model, const Record& rec) {
+/// Knots where the exercise is at rest at the end of a hold (velocity zero, the next knot moves
+/// or is the last), after its start: the poses ISO 9283 measures.
+std::vector<int> restKnots(const Trajectory& traj) {
+  std::vector<int> k;
+  const int m = traj.size();
+  auto still = [&](int i) { return traj.velocities().col(i).norm() < 1e-9; };
+  for (int i = 1; i < m; ++i)
+    if (still(i) && (i + 1 == m || !still(i + 1) ||
+                     (traj.poses().col(i + 1) - traj.poses().col(i)).norm() > 1e-9))
+      k.push_back(i);
+  return k;
+}
+
+void writeCsv(const std::string& path, const RobotModel& model, const Record& rec,
+              const std::vector<std::string>& extra) {
   std::ofstream out(path);
   if (!out) throw Error("--out: cannot write " + path);
   const auto names = poseCoordinateNames(model.motion());
   const int n = model.numCables();
+  const size_t ne = extra.size();
   out << "t";
   for (const auto& c : names) out << ",ref_" << c;
   for (const auto& c : names) out << ",sim_" << c;
   for (int i = 0; i < n; ++i) out << ",tension_" << model.cable(i).name;
+  for (const auto& e : extra) out << "," << e;
   out << "\n";
   for (size_t k = 0; k < rec.t.size(); ++k) {
     out << fmt::format("{:.9g}", rec.t[k]);
@@ -110,6 +116,7 @@ void writeCsv(const std::string& path, const RobotModel& model, const Record& re
     for (int i = 0; i < n; ++i)
       out << fmt::format(",{:.9g}",
                          rec.tension[k * static_cast<size_t>(n) + static_cast<size_t>(i)]);
+    for (size_t i = 0; i < ne; ++i) out << fmt::format(",{:.9g}", rec.extra[k * ne + i]);
     out << "\n";
   }
   if (!out) throw Error("--out: writing " + path + " failed");
@@ -155,27 +162,105 @@ void writePlots(const std::string& stem, const RobotModel& model, const Record& 
   linePlot(ts, stem + "_tensions", to);
 }
 
-int cmdSimulate(const SimulateArgs& a) {
-  const RobotModel model = loadRobot(a.robot.robot);
-  Trajectory traj;
-  try {
-    traj = loadTrajectory(a.exercise);
-  } catch (const Error& e) {
-    throw Error(std::string("--exercise: ") + e.what());
+/// The robot, with the table tilt of --tilt when given.
+RobotModel simulatedRobot(const SimulateArgs& a) {
+  RobotModel model = loadRobot(a.robot.robot);
+  if (std::isnan(a.tilt_deg)) return model;
+  if (!(std::isfinite(a.tilt_deg) && std::abs(a.tilt_deg) <= 90))
+    throw Error(fmt::format("--tilt {}: must be within [-90, 90] deg", a.tilt_deg));
+  if (!isPlanar(model.motion()))
+    throw Error(fmt::format("--tilt {}: robot {} is not planar (no table to tilt)", a.tilt_deg,
+                            model.name()));
+  RobotSpec s = model.spec();
+  s.plane_tilt = a.tilt_deg * kDeg;
+  return RobotModel(std::move(s));
+}
+
+/// ISO 9283 and CUBE^2 eq. (12) for each commanded pose of the events.
+json poseMeasures(const RobotModel& model, const Record& rec, const std::vector<MeasureEvent>& ev,
+                  std::vector<std::string>& lines) {
+  std::map<int, std::vector<const MeasureEvent*>> byId;
+  for (const auto& e : ev)
+    if (e.cycle >= 0 && static_cast<size_t>(e.cycle) < rec.t.size()) byId[e.id].push_back(&e);
+  json arr = json::array();
+  const MotionPattern m = model.motion();
+  double worstAp = 0, worstRp = 0;
+  for (const auto& [id, list] : byId) {
+    if (list.size() < 2) continue;
+    std::vector<Pose> att;
+    json times = json::array();
+    for (const auto* e : list) {
+      att.push_back(rec.simulated[static_cast<size_t>(e->cycle)]);
+      times.push_back(rec.t[static_cast<size_t>(e->cycle)]);
+    }
+    const Iso9283Result iso = iso9283(m, list.front()->commanded, att);
+    const AxisRepeatability ax = axisRepeatability(m, att);
+    worstAp = std::max(worstAp, iso.accuracy), worstRp = std::max(worstRp, iso.repeatability);
+    json j = {{"pose", id},
+              {"commanded", poseJson(model, list.front()->commanded)},
+              {"count", iso.count},
+              {"times", times},
+              {"barycentre", toJson(iso.barycentre)},
+              {"accuracy", iso.accuracy},
+              {"accuracy_axes", toJson(iso.accuracy_axes)},
+              {"mean_distance", iso.mean_distance},
+              {"distance_deviation", iso.distance_deviation},
+              {"repeatability", iso.repeatability},
+              {"axis_repeatability", toJson(ax.repeatability)},
+              {"axis_mean_deviation", toJson(ax.mean_deviation)},
+              {"axis_deviation_sd", toJson(ax.deviation_sd)}};
+    if (iso.accuracy_angles.size() > 0) {
+      j["accuracy_angles"] = toJson(iso.accuracy_angles);
+      j["repeatability_angles"] = toJson(iso.repeatability_angles);
+    }
+    arr.push_back(j);
+    lines.push_back(fmt::format("  P{} {:<28} {:>3} {:>10} {:>10} {:>10} {:>10}", id,
+                                poseText(model, list.front()->commanded), iso.count,
+                                num(iso.accuracy * 1e3, 4), num(iso.repeatability * 1e3, 4),
+                                num(ax.repeatability.x() * 1e3, 4),
+                                num(ax.repeatability.y() * 1e3, 4)));
+  }
+  return arr;
+}
+
+int cmdSimulate(const SimulateArgs& a, bool handGiven) {
+  const RobotModel model = simulatedRobot(a);
+  const std::string exName = a.exercise.empty() ? defaultExercise(a.controller) : a.exercise;
+  if (exName.empty()) throw Error("--exercise: required for --controller " + a.controller);
+  Trajectory traj = builtinControllerExercise(exName);
+  if (traj.empty()) {
+    try {
+      traj = loadTrajectory(exName);
+    } catch (const Error& e) {
+      throw Error(std::string("--exercise: ") + e.what());
+    }
   }
   if (traj.motion() != model.motion())
-    throw Error(fmt::format("--exercise {}: a {} trajectory, but robot {} moves as {}", a.exercise,
+    throw Error(fmt::format("--exercise {}: a {} trajectory, but robot {} moves as {}", exName,
                             fileName(traj.motion()), model.name(), fileName(model.motion())));
   if (!(std::isfinite(a.physics_rate) && a.physics_rate > 0))
-    throw Error("--physics-rate must be > 0 (Hz)");
+    throw Error(fmt::format("--physics-rate {}: must be > 0 (Hz)", a.physics_rate));
   if (!(std::isfinite(a.control_rate) && a.control_rate > 0 && a.control_rate <= a.physics_rate))
-    throw Error("--control-rate must be > 0 and at most --physics-rate (Hz)");
+    throw Error(fmt::format("--control-rate {}: must be > 0 and at most --physics-rate (Hz)",
+                            a.control_rate));
   if (!(std::isfinite(a.duration) && a.duration >= 0))
-    throw Error("--duration must be >= 0 (s; 0: the whole exercise)");
-  if (!(std::isfinite(a.bandwidth) && a.bandwidth > 0))
-    throw Error("--bandwidth must be > 0 (rad/s)");
-  if (!(a.torque_limit > 0)) throw Error("--torque-limit must be > 0 (N m)");
-  const double duration = a.duration > 0 ? a.duration : traj.duration();
+    throw Error(fmt::format("--duration {}: must be >= 0 (s; 0: the whole exercise)", a.duration));
+  if (a.repeat < 1) throw Error(fmt::format("--repeat {}: must be >= 1", a.repeat));
+  const double T = traj.duration();
+  if (a.repeat > 1) {
+    const int nt = translationDof(model.motion());
+    const double gap =
+        (traj.poses().col(0).head(nt) - traj.poses().col(traj.size() - 1).head(nt)).norm();
+    if (gap > 1e-3)
+      throw Error(fmt::format(
+          "--repeat {}: exercise {} ends {} mm from its start; repeating needs a closed exercise",
+          a.repeat, exName, num(gap * 1e3, 4)));
+  }
+  const std::string hand = handGiven ? a.hand : (a.controller == "wall" ? "follow" : "none");
+  if (hand == "follow" && !(std::isfinite(a.hand_stiffness) && a.hand_stiffness >= 0 &&
+                            std::isfinite(a.hand_damping) && a.hand_damping >= 0))
+    throw Error(fmt::format("--hand-stiffness {}, --hand-damping {}: must be finite and >= 0",
+                            a.hand_stiffness, a.hand_damping));
 
   std::unique_ptr<DriveMap> drives;
   try {
@@ -186,78 +271,95 @@ int cmdSimulate(const SimulateArgs& a) {
   }
   SimulatorOptions so;
   so.time_step = 1.0 / a.physics_rate;
-  so.cable_damping_time = 1e-3;
+  // Joint control: light cable damping; torque-mode force control: the damping of the closed-loop
+  // wall experiment (tests/test_control_wall_experiment.cpp), which damps the cable-drum modes.
+  so.cable_damping_time = a.controller == "joint" ? 1e-3 : 4e-2;
+  so.viscous_friction = a.controller == "joint" ? 0.0 : 1e-4;
   Simulator sim(model, so);
-
-  // Gains from the bandwidth: each motor's drum inertia seen from the motor, I / G^2.
-  JointControlOptions jo;
-  jo.feed_forward = a.feed_forward == "none"     ? FeedForward::None
-                    : a.feed_forward == "static" ? FeedForward::Static
-                                                 : FeedForward::Dynamic;
-  const int n = model.numCables();
-  for (int i = 0; i < n; ++i) {
-    const double G = drives->winch(i).gear_ratio, I = sim.drumInertia(i) / (G * G);
-    PidGains g;
-    g.kp = I * a.bandwidth * a.bandwidth;
-    g.kd = 2 * I * a.bandwidth;
-    g.ki = g.kp * a.bandwidth / 10;
-    g.output_limit = a.torque_limit;
-    jo.motor_gains.push_back(g);
-  }
-  JointPositionController ctl(model, *drives, jo);
-
-  const BlockVector blocks = readBlocks(model, a.robot.blocks);
-  const double tilt = model.planeTilt();
-  TrajectoryState ref;
-  traj.evaluate(traj.startTime(), ref);
-  JointCommand jc;
-  const JointControlStatus st0 = ctl.setPoints(ref, blocks, tilt, jc);
-  if (st0 != JointControlStatus::Ok && st0 != JointControlStatus::Saturated)
-    throw Error(fmt::format("--exercise {}: no set-points at its start pose ({})", a.exercise,
-                            toString(st0)));
-  sim.reset(ref.pose, jc.f_ff);
-
   RunOptions ro;
   ro.control_period = 1.0 / a.control_rate;
-  const std::string bad = ro.validate(so.time_step);
-  if (!bad.empty())
+  if (const std::string bad = ro.validate(so.time_step); !bad.empty())
     throw Error(
         "--control-rate, --physics-rate: the control period must be a whole number of "
         "physics steps (" +
         bad + ")");
-  Runner runner(sim, ro, SensorOptions{}, handOptions(a, model, ref.pose));
 
+  SimSetup setup{a,
+                 model,
+                 traj,
+                 exName,
+                 *drives,
+                 sim,
+                 readBlocks(model, a.robot.blocks),
+                 ro.control_period,
+                 model.planeTilt(),
+                 T};
+  std::unique_ptr<SimController> ctl = makeController(setup);
+  TrajectoryState ref;
+  traj.evaluate(traj.startTime(), ref);
+  sim.reset(ref.pose, ctl->initialTensions(ref.pose));
+  const double duration = a.duration > 0 ? a.duration : ctl->defaultDuration(T, a.repeat);
+
+  // The multi-rate loop of Runner (run.hpp: sample, control, hold for the period), with the hand
+  // evaluated at every physics step; `follow` adds a spring-damper toward the exercise's pose.
+  Sensors sensors(model);
+  Hand scripted(model, handOptions(a, hand, model, ref.pose));
+  const bool follow = hand == "follow";
+  const int n = model.numCables(), nt = translationDof(model.motion());
+  const int steps = static_cast<int>(std::lround(ro.control_period / so.time_step));
+  const double t0 = traj.startTime();
+  auto exerciseTime = [&](double t) {
+    if (a.repeat > 1 && T > 0) t -= T * std::floor(t / T);
+    return t0 + t;
+  };
+  SensorReadings in;
+  sensors.sample(sim, in);
+  sensors.reset();
+  DriveCommand cmd;
+  cmd.value.setZero(n);
+  Wrench w = Wrench::Zero(model.dof());
+  TrajectoryState guide;
+  int guideHint = 0;
+
+  const std::vector<std::string> extraNames = ctl->extraColumns();
   Record rec;
-  const auto cycles = static_cast<size_t>(std::lround(duration * a.control_rate));
+  const auto cycles = static_cast<size_t>(std::lround(duration / ro.control_period));
   rec.t.reserve(cycles), rec.reference.reserve(cycles), rec.simulated.reserve(cycles);
   rec.tension.reserve(cycles * static_cast<size_t>(n));
-  int hint = 0, saturated = 0, faults = 0;
-  JointControlStatus firstFault = JointControlStatus::Ok;
-  const double dt = ro.control_period, t0 = traj.startTime();
-  TrajectoryState now;
+  rec.extra.reserve(cycles * extraNames.size());
+  std::vector<double> row;
+  Pose reference;
+  SimulatorStatus status = SimulatorStatus::Ok;
+  long physicsSteps = 0, controlCycles = 0;
   const auto wall0 = std::chrono::steady_clock::now();
-  const RunResult res = runner.run(
-      duration,
-      [&](const SensorReadings& in, DriveCommand& out) {
-        traj.evaluate(t0 + in.time, ref, hint);
-        const JointControlStatus st =
-            ctl.cycle(ref, blocks, tilt, in.motor_angle, in.motor_speed, dt, jc);
-        if (st == JointControlStatus::Saturated) ++saturated;
-        if (st != JointControlStatus::Ok && st != JointControlStatus::Saturated) {
-          if (faults++ == 0) firstFault = st;
-        }
-        out.mode = DriveMode::Torque;
-        out.value = jc.torque;
-      },
-      [&](const Runner& r) {
-        const SimulatorState& s = r.simulator().state();
-        traj.evaluate(t0 + s.time, now, hint);
-        rec.t.push_back(s.time);
-        rec.reference.push_back(now.pose);
-        rec.simulated.push_back(s.pose);
-        const CableVector& f = r.simulator().outputs().tension;
-        for (int i = 0; i < n; ++i) rec.tension.push_back(f[i]);
-      });
+  for (size_t k = 0; k < cycles && status == SimulatorStatus::Ok; ++k) {
+    sensors.sample(sim, in);
+    ctl->control(in, cmd);
+    ++controlCycles;
+    for (int s = 0; s < steps; ++s) {
+      const SimulatorState& st = sim.state();
+      scripted.wrench(st.time, st.pose, st.twist, w);
+      if (follow) {
+        traj.evaluate(exerciseTime(st.time), guide, guideHint);
+        for (int i = 0; i < nt; ++i)
+          w[i] += a.hand_stiffness * (guide.pose[i] - st.pose[i]) - a.hand_damping * st.twist[i];
+      }
+      status = sim.step(cmd, w);
+      if (status != SimulatorStatus::Ok) break;
+      ++physicsSteps;
+    }
+    if (status != SimulatorStatus::Ok) break;
+    const SimulatorState& s = sim.state();
+    ctl->observe(sim, exerciseTime(s.time), reference);
+    rec.t.push_back(s.time);
+    rec.reference.push_back(reference);
+    rec.simulated.push_back(s.pose);
+    const CableVector& f = sim.outputs().tension;
+    for (int i = 0; i < n; ++i) rec.tension.push_back(f[i]);
+    row.clear();
+    ctl->extraValues(row);
+    rec.extra.insert(rec.extra.end(), row.begin(), row.end());
+  }
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double simulated = sim.state().time;
@@ -273,53 +375,72 @@ int cmdSimulate(const SimulateArgs& a) {
   TrackingErrors te;
   if (!rec.t.empty()) te = trackingErrors(model.motion(), rec.reference, rec.simulated);
 
+  // ISO 9283 poses: the controller's, or the exercise's rest points at every cycle.
+  std::vector<MeasureEvent> events = ctl->events();
+  if (!ctl->schedulesMeasures()) {
+    const std::vector<int> knots = restKnots(traj);
+    for (int c = 0; c < a.repeat; ++c)
+      for (size_t j = 0; j < knots.size(); ++j) {
+        const double t = c * T + traj.times()[static_cast<size_t>(knots[j])] - t0;
+        const long idx = std::lround(t / ro.control_period) - 1;  // row k is at (k + 1) T_c
+        if (idx >= 0 && static_cast<size_t>(idx) < rec.t.size())
+          events.push_back({static_cast<int>(j) + 1, idx, traj.poses().col(knots[j])});
+      }
+  }
+  std::vector<std::string> isoLines;
+  const json poses = poseMeasures(model, rec, events, isoLines);
+
+  Report rep;
+  bool ctlOk = true;
+  ctl->report(rep, ctlOk);
+
   std::vector<std::string> files;
   if (!a.out.empty() && !rec.t.empty()) {
-    writeCsv(a.out + ".csv", model, rec);
+    writeCsv(a.out + ".csv", model, rec, extraNames);
     files.push_back(a.out + ".csv");
     writePlots(a.out, model, rec);
     for (const char* p : {"_path", "_errors", "_tensions"})
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
+    for (const auto& f : ctl->plots(a.out, rec.t, rec.extra)) files.push_back(f);
   }
-  const bool ok = res.ok() && faults == 0;
+  const bool ok = status == SimulatorStatus::Ok && ctlOk;
 
   if (a.robot.json) {
     json j = {{"robot", model.name()},
-              {"exercise", a.exercise},
+              {"exercise", exName},
               {"controller", a.controller},
-              {"feed_forward", a.feed_forward},
-              {"bandwidth", a.bandwidth},
               {"physics_rate", a.physics_rate},
               {"control_rate", a.control_rate},
-              {"hand", a.hand},
+              {"hand", hand},
+              {"plane_tilt", model.planeTilt()},
+              {"repeat", a.repeat},
               {"duration", duration},
               {"simulated_time", simulated},
               {"wall_time", wall},
               {"real_time_factor", rtf},
-              {"status", toString(res.status)},
+              {"status", toString(status)},
               {"ok", ok},
-              {"physics_steps", res.physics_steps},
-              {"control_cycles", res.control_cycles},
-              {"saturated_cycles", saturated},
-              {"controller_faults", faults},
+              {"physics_steps", physicsSteps},
+              {"control_cycles", controlCycles},
               {"tracking",
                {{"position", statsJson(te.position)}, {"orientation", statsJson(te.orientation)}}},
+              {"pose_measures", poses},
               {"max_tension", fmax},
               {"max_tension_cable", model.cable(imax).name},
               {"min_tension", fmin},
               {"files", files}};
-    if (faults > 0) j["first_controller_fault"] = toString(firstFault);
+    j.update(rep.json);
     printJson(j);
     return ok ? 0 : 1;
   }
   fmt::print(
-      "simulate {} on exercise {}: {} controller ({} feed-forward, {} rad/s), physics {} Hz, "
-      "control {} Hz, hand {}\n",
-      model.name(), a.exercise, a.controller, a.feed_forward, num(a.bandwidth), num(a.physics_rate),
-      num(a.control_rate), a.hand);
+      "simulate {} on exercise {}: {} controller, physics {} Hz, control {} Hz, hand {}, table "
+      "tilt {} deg\n",
+      model.name(), exName, a.controller, num(a.physics_rate), num(a.control_rate), hand,
+      num(model.planeTilt() / kDeg));
   fmt::print("simulated {} s in {} s wall time: real-time factor {}\n", num(simulated),
              num(wall, 3), num(rtf, 3));
-  if (!res.ok()) fmt::print("simulator stopped: {}\n", toString(res.status));
+  if (status != SimulatorStatus::Ok) fmt::print("simulator stopped: {}\n", toString(status));
   fmt::print("tracking error        mean abs        RMS         SD        max\n");
   fmt::print("  position (mm)   {:>10} {:>10} {:>10} {:>10}\n",
              num(te.position.mean_absolute * 1e3, 4), num(te.position.rms * 1e3, 4),
@@ -329,10 +450,17 @@ int cmdSimulate(const SimulateArgs& a) {
                num(te.orientation.mean_absolute / kDeg, 4), num(te.orientation.rms / kDeg, 4),
                num(te.orientation.standard_deviation / kDeg, 4),
                num(te.orientation.max_absolute / kDeg, 4));
+  if (!isoLines.empty()) {
+    fmt::print(
+        "ISO 9283 (mm)   commanded                      n         AP         RP   "
+        "CUBE2 Rx   CUBE2 Ry\n");
+    for (const auto& l : isoLines) fmt::print("{}\n", l);
+  } else if (a.repeat < 2) {
+    fmt::print("ISO 9283 AP/RP: run --repeat N (N >= 2) cycles to measure them\n");
+  }
   fmt::print("max tension {} N (cable {}); min tension {} N\n", num(fmax, 4),
              model.cable(imax).name, num(fmin, 4));
-  fmt::print("saturated control cycles {}; controller faults {}{}\n", saturated, faults,
-             faults > 0 ? fmt::format(" (first: {})", toString(firstFault)) : "");
+  for (const auto& l : rep.lines) fmt::print("{}\n", l);
   for (const auto& f : files) fmt::print("wrote {}\n", f);
   return ok ? 0 : 1;
 }
@@ -347,30 +475,74 @@ void addSimulateCommands(CLI::App& app, int& rc) {
   c->add_flag("--json", a->robot.json, "print one JSON document (keys in docs/simulate.md)");
   c->add_option("--blocks", a->robot.blocks,
                 "moving-block coordinates, comma separated (default: home)");
-  c->add_option("--exercise", a->exercise, "built-in exercise name or exercise file")->required();
-  c->add_option("--controller", a->controller, "controller: joint (feed-forward + PID per motor)")
-      ->check(CLI::IsMember({"joint"}))
+  c->add_option("--exercise", a->exercise,
+                "built-in exercise name or exercise file (default: polygon_sophia3 for tunnel, "
+                "the 5.7 path wall_5_7 for wall)");
+  c->add_option("--controller", a->controller,
+                "joint (feed-forward + PID per motor), force (operational PD in torque mode), "
+                "tunnel (elliptical force tunnel), wall (virtual wall of thesis 5.7)")
+      ->check(CLI::IsMember({"joint", "force", "tunnel", "wall"}))
       ->capture_default_str();
+  c->add_option("--physics-rate", a->physics_rate, "physics rate (Hz)")->capture_default_str();
+  c->add_option("--control-rate", a->control_rate, "control rate (Hz)")->capture_default_str();
+  c->add_option("--duration", a->duration, "simulated time (s; 0: the whole exercise)")
+      ->capture_default_str();
+  c->add_option("--repeat", a->repeat, "cycles of the exercise (ISO 9283 needs >= 2)")
+      ->capture_default_str();
+  c->add_option("--tilt", a->tilt_deg, "table tilt replacing the robot file's (deg)");
+  c->add_option("--out", a->out, "write STEM.csv and STEM_{path,errors,tensions,...}.{png,svg}");
+  // Hand.
+  c->add_option("--hand", a->hand,
+                "patient's hand: none, spring, push, hold, follow (default: follow for wall, "
+                "none otherwise)")
+      ->check(CLI::IsMember({"none", "spring", "push", "hold", "follow"}));
+  c->add_option("--hand-start", a->hand_start, "hand acts from this time (s)")
+      ->capture_default_str();
+  c->add_option("--hand-end", a->hand_end, "hand acts until this time (s)")->capture_default_str();
+  c->add_option("--hand-force", a->hand_force, "peak push along the first axis (N)")
+      ->capture_default_str();
+  c->add_option("--hand-stiffness", a->hand_stiffness, "follow: stiffness toward the path (N/m)")
+      ->capture_default_str();
+  c->add_option("--hand-damping", a->hand_damping, "follow: damping (N s/m)")
+      ->capture_default_str();
+  // Joint controller.
   c->add_option("--feed-forward", a->feed_forward, "joint controller feed-forward")
       ->check(CLI::IsMember({"none", "static", "dynamic"}))
       ->capture_default_str();
   c->add_option("--bandwidth", a->bandwidth, "joint PID bandwidth (rad/s)")->capture_default_str();
   c->add_option("--torque-limit", a->torque_limit, "motor torque limit of the PID (N m)")
       ->capture_default_str();
-  c->add_option("--physics-rate", a->physics_rate, "physics rate (Hz)")->capture_default_str();
-  c->add_option("--control-rate", a->control_rate, "control rate (Hz)")->capture_default_str();
-  c->add_option("--hand", a->hand, "patient's hand: none, spring, push, hold")
-      ->check(CLI::IsMember({"none", "spring", "push", "hold"}))
+  // Force controllers (force, tunnel, wall).
+  c->add_option("--scaling", a->scaling,
+                "tensions above f_max: none, clamp, scale (thesis 5.6.5), scale_about_base")
       ->capture_default_str();
-  c->add_option("--hand-start", a->hand_start, "hand acts from this time (s)")
+  c->add_option("--gravity-compensation", a->gravity_compensation,
+                "on|off: cables hold the in-plane weight (thesis 5.46)")
       ->capture_default_str();
-  c->add_option("--hand-end", a->hand_end, "hand acts until this time (s)")->capture_default_str();
-  c->add_option("--hand-force", a->hand_force, "peak push along the first axis (N)")
+  c->add_option("--f-min", a->f_min, "lowest tension (N; default: robot's, 5 for wall)");
+  c->add_option("--f-max", a->f_max, "highest tension (N; default: robot's, 100 for wall)");
+  c->add_option("--stiffness", a->stiffness, "force: PD stiffness toward the reference (N/m)")
       ->capture_default_str();
-  c->add_option("--duration", a->duration, "simulated time (s; 0: the whole exercise)")
+  c->add_option("--damping", a->damping, "force: PD damping (N s/m; default: critical)");
+  c->add_option("--velocity-filter", a->velocity_filter,
+                "force: cut-off of the velocity estimate (Hz)")
       ->capture_default_str();
-  c->add_option("--out", a->out, "write STEM.csv and STEM_{path,errors,tensions}.{png,svg}");
-  c->callback([a, &rc] { rc = cmdSimulate(*a); });
+  c->add_option("--wall-stiffness", a->wall_stiffness,
+                "tunnel and wall: wall stiffness (N/mm; default 1 for tunnel, 10 for wall)");
+  c->add_option("--time", a->tunnel_time, "tunnel: virtual time of a task (s)")
+      ->capture_default_str();
+  c->add_option("--delay1", a->delay1, "tunnel: when the front focus reaches the target (s)")
+      ->capture_default_str();
+  c->add_option("--delay2", a->delay2, "tunnel: when the back focus starts (s)")
+      ->capture_default_str();
+  c->add_option("--radius", a->radius_mm, "tunnel: radius r of the start and end circles (mm)")
+      ->capture_default_str();
+  c->add_option("--start", a->start_mm, "tunnel: start point x,y (mm; default: the end-effector)");
+  c->add_option("--target", a->target_mm,
+                "tunnel: one target x,y (mm; default: the exercise's rest points in turn)");
+  c->add_option("--wall-angle", a->wall_angle_deg, "wall: polar angle of the boundary (deg)")
+      ->capture_default_str();
+  c->callback([a, c, &rc] { rc = cmdSimulate(*a, c->count("--hand") > 0); });
 }
 
 }  // namespace cablekit::cli

@@ -1,0 +1,131 @@
+// cablekit simulate, shared pieces (docs/simulate.md): the options, the set-up every controller
+// shares (robot, exercise, drives, simulator), the record of a run, and the interface each
+// controller (simulate_controllers.cpp) implements for the common loop of cmd_simulate.cpp.
+#pragma once
+
+#include <limits>
+#include <memory>
+#include <nlohmann/json.hpp>
+#include <string>
+#include <vector>
+
+#include "cablekit/control/drives.hpp"
+#include "cablekit/control/trajectory.hpp"
+#include "cablekit/control/wall_experiment.hpp"
+#include "cablekit/dynamics/run.hpp"
+#include "cablekit/dynamics/simulator.hpp"
+#include "cablekit/model/robot_model.hpp"
+#include "common.hpp"
+
+namespace cablekit::cli {
+
+/// Not given on the command line: the controller's own default.
+inline constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+
+/// Every option of `cablekit simulate`.
+struct SimulateArgs {
+  RobotArgs robot;
+  std::string exercise;  ///< Empty: the controller's default exercise (tunnel, wall).
+  std::string controller = "joint";
+  double physics_rate = 10000.0;
+  double control_rate = 1000.0;
+  double duration = 0.0;
+  int repeat = 1;
+  double tilt_deg = kUnset;  ///< Table tilt replacing the robot file's (deg).
+  std::string out;
+  // Hand.
+  std::string hand;  ///< Empty: follow for wall, none otherwise.
+  double hand_start = 1.0, hand_end = 2.0, hand_force = 5.0;
+  double hand_stiffness = WallExperiment{}.hand_stiffness;  ///< follow (N/m), 5.7 subject.
+  double hand_damping = WallExperiment{}.hand_damping;      ///< follow (N s/m).
+  // Joint controller.
+  double bandwidth = 25.0;
+  double torque_limit = 10.0;
+  std::string feed_forward = "dynamic";
+  // Force controllers.
+  std::string scaling = "scale_about_base";
+  std::string gravity_compensation = "on";
+  double stiffness = 2000.0;      ///< Force controller: PD stiffness (N/m).
+  double damping = kUnset;        ///< Force controller: PD damping (N s/m); unset: critical.
+  double velocity_filter = 50.0;  ///< Cut-off of the velocity estimate (Hz).
+  double f_min = kUnset, f_max = kUnset;  ///< Tension bounds (N); unset: robot's or 5.7's.
+  // Tunnel.
+  double wall_stiffness = kUnset;  ///< N/mm; unset: 1 (tunnel), 10 (wall).
+  double tunnel_time = 4.0, delay1 = 2.0, delay2 = 1.0, radius_mm = 20.0;
+  std::string start_mm, target_mm;
+  // Wall.
+  double wall_angle_deg = 120.0;
+};
+
+/// What every controller shares; built once by cmd_simulate.cpp.
+struct SimSetup {
+  const SimulateArgs& args;
+  const RobotModel& model;
+  const Trajectory& exercise;  ///< The reference (one cycle).
+  std::string exercise_name;
+  const DriveMap& drives;
+  Simulator& sim;
+  BlockVector blocks;
+  double dt = 1e-3;       ///< Control period (s).
+  double tilt = 0;        ///< The simulated table tilt (rad).
+  double cycle_time = 0;  ///< Duration of one exercise cycle (s).
+};
+
+/// A pose the ISO 9283 measures compare: commanded pose `id` attained at control cycle `cycle`.
+struct MeasureEvent {
+  int id = 0;      ///< Which commanded pose (events of one id form one ISO 9283 set).
+  long cycle = 0;  ///< Index of the record row (control cycle) of the attained pose.
+  Pose commanded;  ///< The commanded pose.
+};
+
+/// One text line and one JSON entry per figure a controller reports.
+struct Report {
+  nlohmann::json json = nlohmann::json::object();
+  std::vector<std::string> lines;
+};
+
+/// A controller of `cablekit simulate`: built from the set-up (throws cablekit::Error naming the
+/// option), then called at the control rate; control() must not allocate.
+class SimController {
+ public:
+  virtual ~SimController() = default;
+  /// Tensions the run starts with at the start pose (the simulator is reset at rest with them).
+  virtual CableVector initialTensions(const Pose& start) = 0;
+  /// One control cycle: sensor readings in, drive command out. Real-time.
+  virtual void control(const SensorReadings& in, DriveCommand& out) noexcept = 0;
+  /// After each cycle: the reference pose at the simulator's time (for the record), and any
+  /// per-controller statistics from the simulator's state.
+  virtual void observe(const Simulator& sim, double t_exercise, Pose& reference) = 0;
+  /// Names of the extra CSV columns and their values for the last observed cycle.
+  virtual std::vector<std::string> extraColumns() const { return {}; }
+  virtual void extraValues(std::vector<double>& row) const { (void)row; }
+  /// Controller-specific figures and settings; `ok` false makes the exit status 1.
+  virtual void report(Report& r, bool& ok) const = 0;
+  /// Extra plots from the recorded extra columns (stem_*.{png,svg}); returns the files.
+  virtual std::vector<std::string> plots(const std::string& stem, const std::vector<double>& t,
+                                         const std::vector<double>& extra) const {
+    (void)stem, (void)t, (void)extra;
+    return {};
+  }
+  /// Simulated time when --duration is 0, for `repeat` cycles of an exercise of duration T.
+  virtual double defaultDuration(double T, int repeat) const { return T * repeat; }
+  /// True when the controller schedules the ISO 9283 poses itself (events()); otherwise they are
+  /// the exercise's rest points at every cycle.
+  virtual bool schedulesMeasures() const { return false; }
+  /// The poses the controller scheduled for ISO 9283.
+  const std::vector<MeasureEvent>& events() const { return events_; }
+
+ protected:
+  std::vector<MeasureEvent> events_;
+};
+
+/// Default exercise of a controller when --exercise is not given (empty: --exercise required).
+std::string defaultExercise(const std::string& controller);
+
+/// The controller named by --controller.
+std::unique_ptr<SimController> makeController(const SimSetup& s);
+/// The trajectory of a controller's default exercise that is not a file (the wall's 5.7 path);
+/// empty when the name is an ordinary exercise.
+Trajectory builtinControllerExercise(const std::string& name);
+
+}  // namespace cablekit::cli
