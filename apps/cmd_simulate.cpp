@@ -523,7 +523,7 @@ void addSimulateCommands(CLI::App& app, int& rc) {
   c->add_option("--f-max", a->f_max, "highest tension (N; default: robot's, 100 for wall)");
   c->add_option("--stiffness", a->stiffness, "force: PD stiffness toward the reference (N/m)")
       ->capture_default_str();
-  c->add_option("--damping", a->damping, "force: PD damping (N s/m; default: critical)");
+  c->add_option("--damping", a->damping, "force: PD damping (N s/m; default 0)");
   c->add_option("--velocity-filter", a->velocity_filter,
                 "force: cut-off of the velocity estimate (Hz)")
       ->capture_default_str();

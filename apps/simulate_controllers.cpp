@@ -264,9 +264,10 @@ class ForcePdSim final : public ForceSim {
     if (!(std::isfinite(a.stiffness) && a.stiffness >= 0))
       throw Error(fmt::format("--stiffness {}: must be finite and >= 0 (N/m)", a.stiffness));
     kp_ = a.stiffness;
-    // Critical damping of the platform's mass (the drums add inertia: the loop is overdamped).
-    const double m = std::max(s.model.platform().mass, 1e-3);
-    kd_ = std::isnan(a.damping) ? 2 * std::sqrt(kp_ * m) : a.damping;
+    // Default no damping term: the velocity comes from the motor angles, across the cable springs
+    // from the platform (non-collocated), and a D term destabilises the cable-drum mode (measured:
+    // 20 N s/m on Sophia-3 diverges); the cables' and winches' own damping dissipates.
+    kd_ = std::isnan(a.damping) ? 0.0 : a.damping;
     if (!(std::isfinite(kd_) && kd_ >= 0))
       throw Error(fmt::format("--damping {}: must be finite and >= 0 (N s/m)", a.damping));
     if (!(std::isfinite(a.velocity_filter) && a.velocity_filter > 0))
