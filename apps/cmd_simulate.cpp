@@ -401,7 +401,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
     writePlots(a.out, model, rec);
     for (const char* p : {"_path", "_errors", "_tensions"})
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
-    for (const auto& f : ctl->plots(a.out, rec.t, rec.extra)) files.push_back(f);
+    for (const auto& f : ctl->plots(a.out, rec.t, rec.simulated, rec.extra)) files.push_back(f);
   }
   const bool ok = status == SimulatorStatus::Ok && ctlOk;
 

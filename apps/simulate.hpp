@@ -101,10 +101,12 @@ class SimController {
   virtual void extraValues(std::vector<double>& row) const { (void)row; }
   /// Controller-specific figures and settings; `ok` false makes the exit status 1.
   virtual void report(Report& r, bool& ok) const = 0;
-  /// Extra plots from the recorded extra columns (stem_*.{png,svg}); returns the files.
+  /// Extra plots from the simulated poses and the recorded extra columns (stem_*.{png,svg});
+  /// returns the files.
   virtual std::vector<std::string> plots(const std::string& stem, const std::vector<double>& t,
+                                         const std::vector<Pose>& simulated,
                                          const std::vector<double>& extra) const {
-    (void)stem, (void)t, (void)extra;
+    (void)stem, (void)t, (void)simulated, (void)extra;
     return {};
   }
   /// Simulated time when --duration is 0, for `repeat` cycles of an exercise of duration T.

@@ -470,7 +470,9 @@ class TunnelSim final : public ForceSim {
     forceReport(r, ok);
   }
   std::vector<std::string> plots(const std::string& stem, const std::vector<double>& t,
+                                 const std::vector<Pose>& simulated,
                                  const std::vector<double>& extra) const override {
+    (void)simulated;  // the path is in stem_path
     LineSeries out{"outside the tunnel", {}, {}, "lines"}, F{"field force", {}, {}, "lines"};
     for (size_t k = 0; k < t.size(); ++k) {
       out.x.push_back(t[k]), out.y.push_back(extra[k * 5 + 2] * 1e3);
@@ -595,6 +597,7 @@ class WallSim final : public ForceSim {
     forceReport(r, ok);
   }
   std::vector<std::string> plots(const std::string& stem, const std::vector<double>& t,
+                                 const std::vector<Pose>& simulated,
                                  const std::vector<double>& extra) const override {
     // Path with the wall's boundary line, over the span of the path.
     LineSeries path{"end-effector", {}, {}, "lines"}, line{"wall boundary", {}, {}, "dashed"};
@@ -612,6 +615,8 @@ class WallSim final : public ForceSim {
     }
     path.title = "reference path";
     path.style = "dashed";
+    LineSeries sim{"end-effector (simulated)", {}, {}, "lines"};
+    for (const Pose& x : simulated) sim.x.push_back(x[0] * 1e3), sim.y.push_back(x[1] * 1e3);
     const Vec2 dir(std::cos(ex_.wall.angle), std::sin(ex_.wall.angle));
     for (double s : {-60.0, 60.0}) {
       line.x.push_back(ex_.wall.point.x() * 1e3 + s * dir.x());
@@ -621,7 +626,7 @@ class WallSim final : public ForceSim {
     o.title = "path and virtual wall (wall on the solid side of the line)";
     o.xlabel = "x (mm)";
     o.ylabel = "y (mm)";
-    linePlot({path, line}, stem + "_wall", o);
+    linePlot({path, sim, line}, stem + "_wall", o);
     o.title = "direction error of the applied force";
     o.xlabel = "t (s)";
     o.ylabel = "error (deg)";
