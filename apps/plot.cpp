@@ -44,6 +44,25 @@ void renderGnuplot(const std::string& what, const std::string& gp, const std::st
   std::filesystem::remove(log, ec);
 }
 
+namespace {
+
+/// The gnuplot settings shared by the colour maps: equal axes, labels, title, the colour bar
+/// with its palette (blue - yellow - red) and range (auto when empty).
+std::string colourMapHeader(const std::string& xl, const std::string& yl, const std::string& title,
+                            const std::string& label, const std::array<double, 2>& range) {
+  return "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
+         "set xlabel " +
+         gnuplotQuoted(xl) + " noenhanced\nset ylabel " + gnuplotQuoted(yl) +
+         " noenhanced\nset title " + gnuplotQuoted(title) + " noenhanced\nset cblabel " +
+         gnuplotQuoted(label) +
+         " noenhanced\nset palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 "
+         "'#f46d43', 1 '#a50026')\n" +
+         (range[0] < range[1] ? fmt::format("set cbrange [{}:{}]\n", range[0], range[1])
+                              : std::string());
+}
+
+}  // namespace
+
 void contourMap(const RobotModel& model, const GridResult& grid, int c, const std::string& stem,
                 const MapOptions& o) {
   const GridSpec& g = grid.spec;
@@ -83,15 +102,7 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
   const std::string yl = names[static_cast<size_t>(g.axes[1])] + (angular ? "" : " [mm]");
   std::ofstream s(gp);
   // NaN (outside the region, index undefined) stays a number: image pixels are then left blank.
-  s << "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
-    << "set xlabel " << gnuplotQuoted(xl) << "\nset ylabel " << gnuplotQuoted(yl) << "\n"
-    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n"
-    << "set cblabel " << gnuplotQuoted(o.label) << " noenhanced\n"
-    << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
-       "'#a50026')\n"
-    << (o.colour_range[0] < o.colour_range[1]
-            ? fmt::format("set cbrange [{}:{}]\n", o.colour_range[0], o.colour_range[1])
-            : std::string())
+  s << colourMapHeader(xl, yl, o.title, o.label, o.colour_range)
     << "set contour base\nset cntrparam levels "
     << (o.levels.empty() ? fmt::format("auto {}", o.contours)
                          : fmt::format("discrete {}", fmt::join(o.levels, ",")))
@@ -224,16 +235,7 @@ void valueMap(const std::vector<double>& x, const std::vector<double>& y,
     }
   }
   std::ofstream s(gp);
-  s << "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
-    << "set xlabel " << gnuplotQuoted(o.xlabel) << " noenhanced\n"
-    << "set ylabel " << gnuplotQuoted(o.ylabel) << " noenhanced\n"
-    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n"
-    << "set cblabel " << gnuplotQuoted(o.label) << " noenhanced\n"
-    << "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 '#f46d43', 1 "
-       "'#a50026')\n"
-    << (o.colour_range[0] < o.colour_range[1]
-            ? fmt::format("set cbrange [{}:{}]\n", o.colour_range[0], o.colour_range[1])
-            : std::string())
+  s << colourMapHeader(o.xlabel, o.ylabel, o.title, o.label, o.colour_range)
     << fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", xs.front() - dx / 2,
                    xs.back() + dx / 2, ys.front() - dy / 2, ys.back() + dy / 2)
     << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image\n";
