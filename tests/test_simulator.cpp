@@ -8,6 +8,7 @@
 #include <string>
 
 #include "cablekit/dynamics/simulator.hpp"
+#include "cablekit/kinematics/elongation.hpp"
 #include "support.hpp"
 
 using namespace cablekit;
@@ -71,10 +72,14 @@ TEST(Simulator, ResetGivesTheRequestedTensions) {
     sim.cableTensions(got);
     EXPECT_LT((got - f).norm(), 1e-9);
     EXPECT_LT((sim.outputs().tension - f).norm(), 1e-9);
-    // The stretch is the tension over the stiffness of the unstretched length.
+    // The lengths follow the tension law l = l0 exp(f/EA) + L0 + f/k_spring (thesis 5.21, 5.27).
     for (int i = 0; i < r.numCables(); ++i) {
       const double l0 = sim.restLength(i, sim.state().motor_angle[i]);
-      EXPECT_NEAR(sim.outputs().stretch[i] * sim.cableStiffness(i, l0), f[i], 1e-9);
+      double k = 0;
+      EXPECT_NEAR(sim.elasticTension(i, sim.outputs().length[i], l0, k), f[i], 1e-9);
+      if (r.cable(i).ea > 0) {
+        EXPECT_NEAR(totalLength(r.cable(i), l0, f[i]), sim.outputs().length[i], 1e-12);
+      }
     }
   }
 }

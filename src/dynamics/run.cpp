@@ -29,6 +29,7 @@ Runner::Runner(Simulator& sim, RunOptions run, SensorOptions sensors, HandOption
   steps_per_cycle_ = static_cast<int>(std::lround(opt_.control_period / sim.options().time_step));
   const int n = sim.model().numCables();
   command_.value.setZero(n);
+  command_.block.resize(0);  // the block axes hold their set-points until commanded
   applied_ = command_;
   w_hand_.setZero(sim.model().dof());
   sensors_.sample(sim_, readings_);  // sizes the readings

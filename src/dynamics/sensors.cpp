@@ -67,6 +67,7 @@ void Sensors::sample(const Simulator& sim, SensorReadings& r) noexcept {
   last_time_ = s.time;
   has_last_ = true;
   r.motor_current = s.motor_current;
+  r.block = s.block;
 
   // Potentiometer: tilt plus noise, quantised to the ADC step.
   double reading = tilt_;

@@ -39,6 +39,19 @@ std::string SimulatorOptions::validate() const {
   if (!(brake_holding_torque > 0))
     e << "brake_holding_torque must be > 0 (N m at the motor, may be infinite); ";
   if (const std::string m = dc_motor.validate(); !m.empty()) e << "dc_motor: " << m << "; ";
+  if (const std::string m = block_servo.validate(); !m.empty()) e << "block_servo: " << m << "; ";
+  std::string s = e.str();
+  if (s.size() >= 2) s.resize(s.size() - 2);
+  return s;
+}
+
+std::string BlockServo::validate() const {
+  std::ostringstream e;
+  if (!(std::isfinite(time_constant) && time_constant >= 0))
+    e << "time_constant must be finite and >= 0 (s); ";
+  if (!(max_speed > 0)) e << "max_speed must be > 0 (m/s or rad/s, may be infinite); ";
+  if (!(max_acceleration > 0))
+    e << "max_acceleration must be > 0 (m/s^2 or rad/s^2, may be infinite); ";
   std::string s = e.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
@@ -59,6 +72,13 @@ std::string DcMotor::validate() const {
   std::string s = e.str();
   if (s.size() >= 2) s.resize(s.size() - 2);
   return s;
+}
+
+double dutyForTorque(const DcMotor& m, double tau, double q_dot) noexcept {
+  const double v =
+      m.resistance * tau / (m.gear_efficiency * m.torque_constant) - m.back_emf_constant * q_dot;
+  const double d = v / (m.supply_voltage - m.bridge_drop);
+  return std::isfinite(d) ? std::clamp(d, -1.0, 1.0) : 0.0;
 }
 
 const char* toString(SimulatorStatus s) {
@@ -109,6 +129,7 @@ Simulator::Simulator(const RobotModel& model, SimulatorOptions options)
   if (inverseKinematics(model, model.home(), kin_, kLengthsOnly) != KinematicsStatus::Ok)
     throw Error("Simulator: inverse kinematics fails at the home pose of '" + model.name() + "'");
   for (int i = 0; i < n; ++i) l0_zero_[i] = kin_.length[i] - spring_l0_[i];
+  block_rates_ = model.numBlocks() > 0 && opt_.cable_damping_time > 0;
   reset(model.home(), CableVector::Zero(n));
 }
 
@@ -125,19 +146,64 @@ double Simulator::cableStiffness(int i, double l0) const noexcept {
   return compliance > 0 ? 1.0 / compliance : opt_.rigid_cable_ea / 1e-3;
 }
 
+double Simulator::elasticTension(int i, double l, double l0, double& k) const noexcept {
+  const Cable& c = model_.cable(i);
+  const double e = l - l0 - spring_l0_[i];
+  k = 0.0;
+  if (!(e > 0)) return 0.0;
+  const double ea = effectiveEa(i);
+  const double ks = c.spring && c.spring->stiffness > 0 ? c.spring->stiffness : 0.0;
+  const double soft = ks > 0 ? 1.0 / ks : 0.0;  // spring compliance
+  double f;
+  if (!(l0 > 0)) {
+    k = cableStiffness(i, l0);
+    return k * e;  // degenerate rest length: the linear law
+  }
+  if (!std::isfinite(ea)) {
+    f = ks * e;  // a rigid cable in series with a spring
+  } else if (ks == 0) {
+    f = ea * std::log((l - spring_l0_[i]) / l0);  // (5.20): f = EA ln(l/l0)
+  } else {
+    // g(f) = l0 exp(f/EA) + f/k_s - (l - L0) is increasing and convex, and g >= 0 at the
+    // small-strain root e / (l0/EA + 1/k_s): Newton from there falls monotonically onto the root.
+    f = e / (l0 / ea + soft);
+    const double target = l - spring_l0_[i];
+    for (int it = 0; it < 20; ++it) {
+      const double stretched = l0 * std::exp(f / ea);
+      const double g = stretched + f * soft - target;
+      const double df = g / (stretched / ea + soft);
+      f -= df;
+      if (std::abs(df) <= 1e-15 * std::abs(f)) break;
+    }
+  }
+  f = std::max(f, 0.0);
+  const double cable = std::isfinite(ea) ? l0 * std::exp(f / ea) / ea : 0.0;
+  k = cable + soft > 0 ? 1.0 / (cable + soft) : cableStiffness(i, l0);
+  return f;
+}
+
 double Simulator::restLength(int i, double q) const noexcept {
   return lengthFromMotorAngle(winch_[static_cast<size_t>(i)], q, l0_zero_[i]);
 }
 
 void Simulator::reset(const Pose& pose, const CableVector& f) {
-  const int n = model_.numCables(), d = model_.dof();
-  if (pose.size() != d || f.size() != n)
-    throw Error("Simulator::reset: pose needs " + std::to_string(d) + " and tensions " +
-                std::to_string(n) + " entries");
-  if (!pose.allFinite() || !f.allFinite() || (f.array() < 0).any())
-    throw Error("Simulator::reset: pose and tensions must be finite, tensions >= 0");
+  reset(pose, f, model_.homeBlocks());
+}
+
+void Simulator::reset(const Pose& pose, const CableVector& f, const BlockVector& blocks) {
+  const int n = model_.numCables(), d = model_.dof(), nb = model_.numBlocks();
+  if (pose.size() != d || f.size() != n || blocks.size() != nb)
+    throw Error("Simulator::reset: pose needs " + std::to_string(d) + ", tensions " +
+                std::to_string(n) + " and blocks " + std::to_string(nb) + " entries");
+  if (!pose.allFinite() || !f.allFinite() || (f.array() < 0).any() || !blocks.allFinite())
+    throw Error("Simulator::reset: pose, tensions and blocks must be finite, tensions >= 0");
+  BlockVector s = blocks;
+  for (int k = 0; k < nb; ++k) {
+    const Guide& g = model_.blocks()[static_cast<size_t>(k)].guide;
+    s[k] = std::clamp(s[k], g.min, g.max);
+  }
   KinematicsData kin(model_);
-  if (inverseKinematics(model_, pose, kin, kLengthsOnly) != KinematicsStatus::Ok)
+  if (inverseKinematics(model_, pose, s, kin, kLengthsOnly) != KinematicsStatus::Ok)
     throw Error("Simulator::reset: inverse kinematics fails at the given pose");
   states_[cur_].time = 0;
   states_[cur_].pose = pose;
@@ -145,12 +211,15 @@ void Simulator::reset(const Pose& pose, const CableVector& f) {
   states_[cur_].motor_angle.resize(n);
   states_[cur_].motor_speed.setZero(n);
   states_[cur_].motor_current.setZero(n);
+  states_[cur_].block = s;
+  states_[cur_].block_speed.setZero(nb);
+  states_[cur_].block_setpoint = s;
   for (int i = 0; i < n; ++i) {
-    // Inverse of the linear law l = l0 (1 + f/EA) + L0 + f/k_spring.
+    // Inverse of the tension law l = l0 exp(f/EA) + L0 + f/k_spring (thesis 5.28).
     const Cable& c = model_.cable(i);
     const double ks = c.spring && c.spring->stiffness > 0 ? c.spring->stiffness : 0.0;
-    const double l0 =
-        (kin.length[i] - spring_l0_[i] - (ks > 0 ? f[i] / ks : 0.0)) / (1 + f[i] / effectiveEa(i));
+    const double l0 = (kin.length[i] - spring_l0_[i] - (ks > 0 ? f[i] / ks : 0.0)) *
+                      std::exp(-f[i] / effectiveEa(i));
     states_[cur_].motor_angle[i] = motorAngle(winch_[static_cast<size_t>(i)], l0, l0_zero_[i]);
   }
   if (!evaluate(states_[cur_], kin_, outs_[cur_]))
@@ -160,33 +229,46 @@ void Simulator::reset(const Pose& pose, const CableVector& f) {
   outs_[cur_].acceleration.setZero(d);
 }
 
-void Simulator::setState(const SimulatorState& s) {
-  const int n = model_.numCables(), d = model_.dof();
-  if (s.pose.size() != d || s.twist.size() != d || s.motor_angle.size() != n ||
-      s.motor_speed.size() != n || (s.motor_current.size() != 0 && s.motor_current.size() != n))
+void Simulator::setState(const SimulatorState& state) {
+  const int n = model_.numCables(), d = model_.dof(), nb = model_.numBlocks();
+  auto sized = [](const BlockVector& v, int m) { return v.size() == 0 || v.size() == m; };
+  if (state.pose.size() != d || state.twist.size() != d || state.motor_angle.size() != n ||
+      state.motor_speed.size() != n || !sized(state.motor_current, n) || !sized(state.block, nb) ||
+      !sized(state.block_speed, nb) || !sized(state.block_setpoint, nb))
     throw Error("Simulator::setState: pose and twist need " + std::to_string(d) +
                 " entries, motor angles and speeds " + std::to_string(n) +
-                ", motor currents none or " + std::to_string(n));
-  if (!std::isfinite(s.time) || !s.pose.allFinite() || !s.twist.allFinite() ||
-      !s.motor_angle.allFinite() || !s.motor_speed.allFinite() || !s.motor_current.allFinite())
+                ", motor currents none or " + std::to_string(n) +
+                ", block coordinates, speeds and set-points none or " + std::to_string(nb));
+  if (!std::isfinite(state.time) || !state.pose.allFinite() || !state.twist.allFinite() ||
+      !state.motor_angle.allFinite() || !state.motor_speed.allFinite() ||
+      !state.motor_current.allFinite() || !state.block.allFinite() ||
+      !state.block_speed.allFinite() || !state.block_setpoint.allFinite())
     throw Error("Simulator::setState: the state must be finite");
+  SimulatorState s = state;
+  if (s.motor_current.size() == 0) s.motor_current.setZero(n);
+  if (s.block.size() == 0) s.block = model_.homeBlocks();
+  if (s.block_speed.size() == 0) s.block_speed.setZero(nb);
+  if (s.block_setpoint.size() == 0) s.block_setpoint = s.block;
   SimulatorOutputs out = outs_[cur_];
   if (!evaluate(s, kin_, out))
     throw Error("Simulator::setState: inverse kinematics fails at the given pose");
   states_[cur_] = s;
-  if (states_[cur_].motor_current.size() == 0) states_[cur_].motor_current.setZero(n);
   outs_[cur_] = out;
 }
 
 bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
                          SimulatorOutputs& out) const noexcept {
   const int n = model_.numCables();
-  out.tension.setZero(n), out.stretch.setZero(n), out.length.setZero(n);
+  out.tension.setZero(n), out.stretch.setZero(n), out.length.setZero(n), out.stiffness.setZero(n);
   out.cable_wrench.setZero(model_.dof());
-  if (inverseKinematics(model_, s.pose, kin, kStructure) != KinematicsStatus::Ok) return false;
-  // Cable length rates l' = -A^T xi (u points from the platform to the frame).
+  if (inverseKinematics(model_, s.pose, s.block, kin, block_rates_ ? kAll : kStructure) !=
+      KinematicsStatus::Ok)
+    return false;
+  // Cable length rates l' = -A^T xi + (dl/ds) s' (u points from the platform to the frame); only
+  // the damping uses them.
   CableVector ldot(n);
   ldot.noalias() = -(kin.A.transpose() * s.twist);
+  if (block_rates_) ldot.noalias() += kin.Jb * s.block_speed;
   for (int i = 0; i < n; ++i) {
     const Winch& w = winch_[static_cast<size_t>(i)];
     const double l0 = restLength(i, s.motor_angle[i]);
@@ -194,9 +276,11 @@ bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
     out.length[i] = kin.length[i];
     out.stretch[i] = e;
     if (e > 0) {
-      const double k = cableStiffness(i, l0);
+      double k = 0.0;
+      const double f = elasticTension(i, kin.length[i], l0, k);
       const double edot = ldot[i] - w.drum_radius * s.motor_speed[i] / w.gear_ratio;
-      out.tension[i] = std::max(0.0, k * e + opt_.cable_damping_time * k * edot);
+      out.stiffness[i] = k;
+      out.tension[i] = std::max(0.0, f + opt_.cable_damping_time * k * edot);
     }
   }
   out.cable_wrench.noalias() = kin.A * out.tension;  // F = A f (thesis 2.1)
@@ -222,8 +306,19 @@ double Simulator::energy() const {
         states_[cur_].motor_speed[i] / winch_[static_cast<size_t>(i)].gear_ratio;
     E += 0.5 * inertia_[i] * drum_speed * drum_speed;
     if (o.stretch[i] > 0) {
-      const double k = cableStiffness(i, restLength(i, states_[cur_].motor_angle[i]));
-      E += 0.5 * k * o.stretch[i] * o.stretch[i];
+      // Strain energy of the law l = l0 exp(f/EA) + L0 + f/k_s: the integral of f dl, i.e.
+      // EA (l_c ln(l_c/l0) - l_c + l0) for the cable part l_c = l0 exp(f/EA), f^2/(2 k_s) for the
+      // spring.
+      const Cable& c = model_.cable(i);
+      const double l0 = restLength(i, states_[cur_].motor_angle[i]);
+      double k = 0.0;
+      const double f = elasticTension(i, o.length[i], l0, k);
+      const double ea = effectiveEa(i);
+      if (std::isfinite(ea)) {
+        const double x = f / ea;  // ln(l_c/l0); l_c (x - 1) + l0 = l0 (e^x (x - 1) + 1)
+        E += ea * l0 * (std::expm1(x) * (x - 1) + x);
+      }
+      if (c.spring && c.spring->stiffness > 0) E += 0.5 * f * f / c.spring->stiffness;
     }
   }
   return E;
@@ -234,7 +329,8 @@ double Simulator::stiffestModeTimesStep() const {
   // e = -A^T dx - s, so K = B^T diag(k) B with B = [-A^T, -I] and mass blockdiag(M, I_i / r_i^2).
   const int n = model_.numCables(), d = model_.dof();
   KinematicsData kin(model_);
-  if (inverseKinematics(model_, states_[cur_].pose, kin, kStructure) != KinematicsStatus::Ok)
+  if (inverseKinematics(model_, states_[cur_].pose, states_[cur_].block, kin, kStructure) !=
+      KinematicsStatus::Ok)
     throw Error("Simulator::stiffestModeTimesStep: inverse kinematics fails at the pose");
   DofMatrix M;
   platformMassMatrix(model_, kin, M);
@@ -256,21 +352,52 @@ double Simulator::stiffestModeTimesStep() const {
 }
 
 SimulatorStatus Simulator::step(const CableVector& tau, const Wrench& w_external) noexcept {
-  return advance(DriveMode::Torque, tau, std::bitset<kMaxCables>{}, w_external);
+  return advance(DriveMode::Torque, tau, std::bitset<kMaxCables>{}, no_blocks_, w_external);
 }
 
 SimulatorStatus Simulator::step(const DriveCommand& command, const Wrench& w_external) noexcept {
-  return advance(command.mode, command.value, command.brake, w_external);
+  return advance(command.mode, command.value, command.brake, command.block, w_external);
+}
+
+void Simulator::advanceBlocks(const SimulatorState& s0, SimulatorState& next) const noexcept {
+  // Position loop: a rate-limited first order (BlockServo), then s += h v (semi-implicit, like the
+  // platform); the guide's ends stop the block.
+  const BlockServo& bs = opt_.block_servo;
+  const double h = opt_.time_step, T = std::max(bs.time_constant, h);
+  for (int k = 0; k < model_.numBlocks(); ++k) {
+    const Guide& g = model_.blocks()[static_cast<size_t>(k)].guide;
+    const double v0 = s0.block_speed[k];
+    // Wanted speed for the error e: the first-order |e|/T while that decelerates by at most a_max
+    // (|e| <= a_max T^2), else the constant-deceleration curve sqrt(2 a_max |e| - a_max^2 T^2)
+    // that joins it there; within the speed limit.
+    const double e = next.block_setpoint[k] - s0.block[k], a = bs.max_acceleration;
+    const double ae = std::abs(e);
+    const double curve = ae <= a * T * T ? ae / T : std::sqrt(2.0 * a * ae - a * a * T * T);
+    const double wanted = std::copysign(std::min(curve, bs.max_speed), e);
+    const double dv = a * h;
+    double v1 = std::clamp(wanted, v0 - dv, v0 + dv);
+    double s1 = s0.block[k] + h * v1;
+    if (s1 <= g.min || s1 >= g.max) s1 = std::clamp(s1, g.min, g.max), v1 = 0.0;
+    next.block[k] = s1;
+    next.block_speed[k] = v1;
+  }
 }
 
 SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
-                                   const std::bitset<kMaxCables>& brake,
+                                   const std::bitset<kMaxCables>& brake, const BlockVector& block,
                                    const Wrench& w_external) noexcept {
-  const int n = model_.numCables(), d = model_.dof();
-  if (value.size() != n || w_external.size() != d) return SimulatorStatus::WrongSize;
-  if (!value.allFinite() || !w_external.allFinite()) return SimulatorStatus::NonFinite;
+  const int n = model_.numCables(), d = model_.dof(), nb = model_.numBlocks();
+  if (value.size() != n || w_external.size() != d || (block.size() != 0 && block.size() != nb))
+    return SimulatorStatus::WrongSize;
+  if (!value.allFinite() || !w_external.allFinite() || !block.allFinite())
+    return SimulatorStatus::NonFinite;
   const SimulatorState& s0 = states_[cur_];
   SimulatorState& next = states_[1 - cur_];
+  next.block_setpoint = s0.block_setpoint;
+  for (int k = 0; k < block.size(); ++k) {
+    const Guide& g = model_.blocks()[static_cast<size_t>(k)].guide;
+    next.block_setpoint[k] = std::clamp(block[k], g.min, g.max);
+  }
   SimulatorOutputs& out = outs_[1 - cur_];
   if (!evaluate(s0, kin_, out)) return SimulatorStatus::KinematicsFailed;
   out.motor_torque.resize(n), out.armature_voltage.resize(n);
@@ -338,9 +465,11 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
   if (ps != DynamicsStatus::Ok) return SimulatorStatus::NonFinite;
   next.pose = s0.pose + h * xdot;
   next.motor_angle = s0.motor_angle + h * next.motor_speed;
+  next.block.resize(nb), next.block_speed.resize(nb);
+  advanceBlocks(s0, next);
   next.time = s0.time + h;
   if (!next.pose.allFinite() || !next.twist.allFinite() || !next.motor_angle.allFinite() ||
-      !next.motor_speed.allFinite() || !next.motor_current.allFinite())
+      !next.motor_speed.allFinite() || !next.motor_current.allFinite() || !next.block.allFinite())
     return SimulatorStatus::NonFinite;
   cur_ = 1 - cur_;
   return SimulatorStatus::Ok;

@@ -363,3 +363,39 @@ TEST(NoHeap, VoltageBrakesHandSensorsRunner) {
     EXPECT_EQ(res.control_cycles, 20);
   }
 }
+
+// Moving pulley-blocks: block set-points in the drive command (held and new), the servo, the
+// cable length rates through dl/ds (cable damping on), the block readings and the tracker in the
+// runner's control callback.
+TEST(NoHeap, MovingBlocksInTheSimulatorAndRunner) {
+  const RobotModel r = loadRobot("sophia3");
+  SimulatorOptions so;
+  so.cable_damping_time = 1e-3;
+  Simulator sim(r, so);
+  sim.reset(r.home(), CableVector::Constant(3, 20.0), r.homeBlocks());
+  Runner run(sim);
+  BlockTracker bt(r);
+  DriveCommand c;
+  c.value = CableVector::Zero(3);
+  BlockVector target = r.homeBlocks();
+  target[0] += 0.01;
+  Pose x = r.home();
+  x[0] = 0.02;
+  int ok = 0;
+  RunResult res;
+  const long k = countAllocations([&] {
+    c.block = target;
+    for (int j = 0; j < 50; ++j) ok += sim.step(c, Wrench::Zero(2)) == SimulatorStatus::Ok;
+    c.block.resize(0);  // hold
+    for (int j = 0; j < 50; ++j) ok += sim.step(c, Wrench::Zero(2)) == SimulatorStatus::Ok;
+    res = run.run(0.02, [&](const SensorReadings& in, DriveCommand& out) {
+      bt.cycle(x, 1e-3, out.block);
+      for (int i = 0; i < 3; ++i) out.value[i] = 1e-3 * in.motor_angle[i] + 1e-4 * in.block[0];
+    });
+  });
+  EXPECT_EQ(k, 0);
+  EXPECT_EQ(ok, 100);
+  EXPECT_TRUE(res.ok());
+  // 25 ms from rest at a_max = 7.5 m/s^2 covers at most 2.3 mm; it moved.
+  EXPECT_GT(sim.state().block[0], r.homeBlocks()[0] + 1e-3);
+}

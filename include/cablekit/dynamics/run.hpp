@@ -39,7 +39,8 @@ class Runner {
   Runner(Simulator& sim, RunOptions run = {}, SensorOptions sensors = {}, HandOptions hand = {});
 
   /// One control period: samples the sensors, calls control(readings, command) (void, command
-  /// sized and kept from the previous call; the first is torque mode, zeros, brakes released),
+  /// sized and kept from the previous call; the first is torque mode, zeros, brakes released,
+  /// no block set-points: the blocks hold; write command.block to move them),
   /// then steps the physics control_period / h times holding the command.
   template <class Control>
   SimulatorStatus cycle(Control&& control) noexcept;

@@ -1,7 +1,8 @@
 // Sensors of a simulated device, sampled as its drives sample them: incremental encoders on the
 // motors (counts of counts_per_turn per motor turn, kinematics/elongation.hpp) and the table
 // potentiometer of Sophia-3 (thesis 4.11.4: Vishay 157, 340 deg travel, read by a 12-bit 0-10 V
-// input, EL3064) with seeded Gaussian noise and quantisation. sample() is real-time.
+// input, EL3064) with seeded Gaussian noise and quantisation, and the block axes' positions.
+// sample() is real-time.
 #pragma once
 
 #include <cstdint>
@@ -44,7 +45,10 @@ struct SensorReadings {
   /// Backward difference of motor_angle since the previous sample (rad/s), 0 at the first.
   CableVector motor_speed;
   CableVector motor_current;  ///< Armature currents (A) of voltage-driven motors (exact).
-  double table_tilt = 0.0;    ///< Potentiometer reading of the table tilt (rad), thesis (5.46).
+  /// Block coordinates (m or rad) as the block axes' drives report them (exact: Sophia-3's screw
+  /// encoder resolves 12.7 mm / (4 x 2500) = 1.3 um).
+  BlockVector block;
+  double table_tilt = 0.0;  ///< Potentiometer reading of the table tilt (rad), thesis (5.46).
   long potentiometer_code =
       0;  ///< ADC code: round(reading / step) with step = full scale / 2^bits.
 };

@@ -1,6 +1,7 @@
-// Forward simulation of a cable robot: rigid platform (platform.hpp), unilateral elastic cables,
-// winches with inertia and friction, motors with torque and speed limits, brakes, DC gear-motors
-// driven by voltage through an H-bridge, fixed-step semi-implicit Euler integration (default
+// Forward simulation of a cable robot: rigid platform (platform.hpp), unilateral elastic cables
+// (logarithmic strain, thesis 5.20-5.21), winches with inertia and friction, motors with torque
+// and speed limits, brakes, DC gear-motors driven by voltage through an H-bridge, moving
+// pulley-blocks on position-mode axes, fixed-step semi-implicit Euler integration (default
 // 10 kHz). Equations: docs/dynamics.md.
 // step() is real-time: noexcept, allocation-free, returns a status and on failure leaves the
 // state as it was.
@@ -36,6 +37,29 @@ struct DcMotor {
   std::string validate() const;
 };
 
+/// The position-mode axis that moves each pulley-block along its guide (Sophia-3: a servomotor on a
+/// ball screw, thesis 4.4, 4.11.3): the drive's position loop is a first-order lag toward the
+/// set-point, s' = (s_cmd - s) / time_constant, with its speed and acceleration limited. The cable
+/// load on the block is taken by the screw (its reaction is not simulated). Defaults: Sophia-3.
+struct BlockServo {
+  /// Closed-loop time constant of the position loop (s): 10 ms (assumed: a 16 Hz position
+  /// bandwidth for a servo drive on a ball screw; the thesis gives none).
+  double time_constant = 0.01;
+  /// Speed limit (m/s on lines, rad/s on arcs): 0.75 m/s, the operating speed of the thesis
+  /// (4.4: 3550 rpm on the 12.7 mm lead screw).
+  double max_speed = 0.75;
+  /// Acceleration limit (m/s^2 or rad/s^2): 7.5, the nominal value of thesis 4.4.1; infinite: none.
+  double max_acceleration = 7.5;
+  /// Returns an empty string when valid, otherwise what is wrong.
+  std::string validate() const;
+};
+
+/// PWM duty that makes motor m deliver motor torque tau (N m, positive winds in) at motor speed
+/// q_dot (rad/s, positive pays out) in steady current (L di/dt = 0): the inverse of the armature
+/// law, d = (R tau / (eta k_t) - k_e q_dot) / (V_s - drop), clamped to [-1, 1]. Lets a torque
+/// controller drive DriveMode::Voltage (docs/dynamics.md, "DC gear-motors"). Real-time.
+double dutyForTorque(const DcMotor& m, double tau, double q_dot) noexcept;
+
 /// Settings of a Simulator; the same for every cable. Defaults are the ones listed here.
 struct SimulatorOptions {
   double time_step = 1e-4;  ///< Physics step h (s): 10 kHz.
@@ -56,7 +80,8 @@ struct SimulatorOptions {
   /// while the other torques stay below it and slips with this torque otherwise (Sophia-3's
   /// servomotors, thesis 4.3.1 and 4.11.1). Infinite: an ideal brake that holds any load.
   double brake_holding_torque = std::numeric_limits<double>::infinity();
-  DcMotor dc_motor;  ///< The motors of DriveMode::Voltage.
+  DcMotor dc_motor;        ///< The motors of DriveMode::Voltage.
+  BlockServo block_servo;  ///< The axes of the moving pulley-blocks (every block).
   /// Returns an empty string when valid, otherwise what is wrong.
   std::string validate() const;
 };
@@ -73,6 +98,9 @@ struct DriveCommand {
   DriveMode mode = DriveMode::Torque;
   CableVector value;              ///< Torques (N m) or duties, one per motor.
   std::bitset<kMaxCables> brake;  ///< Bit i set: brake of motor i engaged.
+  /// Block set-points (m on lines, rad on arcs), one per block, clipped to the guide's travel;
+  /// empty: the block axes hold their last set-point.
+  BlockVector block;
 };
 
 /// Outcome of a simulator step.
@@ -95,13 +123,19 @@ struct SimulatorState {
   CableVector motor_speed;  ///< q_i' (rad/s).
   /// Armature currents i_i (A) of DriveMode::Voltage, positive winding in; empty means zero.
   CableVector motor_current;
+  BlockVector block;        ///< Block coordinates s_k (m or rad); empty in setState: home.
+  BlockVector block_speed;  ///< s_k' (m/s or rad/s); empty in setState: zero.
+  /// Set-points the block axes hold (the last commanded); empty in setState: block.
+  BlockVector block_setpoint;
 };
 
 /// What the last step computed at the start of the step (the forces that moved the state).
 struct SimulatorOutputs {
   CableVector tension;  ///< f_i = max(0, k_i e_i + c_i e_i') for e_i > 0, else 0 (N).
   CableVector stretch;  ///< e_i = l_i - l0_i - L0_i (m); negative when slack.
-  CableVector length;   ///< Geometric length l_i from inverseKinematics (m).
+  /// Small-signal axial stiffness dl/df inverted, 1/k = l0 e^{f/EA}/EA + 1/k_spring (N/m), 0 slack.
+  CableVector stiffness;
+  CableVector length;  ///< Geometric length l_i from inverseKinematics (m).
   /// Motor torque (N m): the commanded one after the torque limit, or k_t i in voltage mode.
   CableVector motor_torque;
   CableVector armature_voltage;  ///< d (V_s - drop) in voltage mode, 0 in torque mode (V).
@@ -116,8 +150,11 @@ class Simulator {
   explicit Simulator(const RobotModel& model, SimulatorOptions options = {});
 
   /// Platform at rest at pose, motors at rest with the rest lengths that give tensions f
-  /// (linear law, inverse of the tension law); throws cablekit::Error on bad input.
+  /// (inverse of the tension law, thesis 5.28), blocks at home; throws cablekit::Error on bad
+  /// input.
   void reset(const Pose& pose, const CableVector& f);
+  /// Same with the blocks at rest at coordinates s (set-points s, clipped to the guides).
+  void reset(const Pose& pose, const CableVector& f, const BlockVector& s);
   /// Replaces the whole state (sizes and finiteness checked; throws cablekit::Error).
   void setState(const SimulatorState& s);
   /// Advances one step h with motor torques tau (N m, positive winds cable in and so pulls, as
@@ -142,8 +179,12 @@ class Simulator {
   /// Tensions of the cables at the current state (the law of outputs().tension).
   void cableTensions(CableVector& f) const;
 
-  /// Axial stiffness k_i (N/m) of cable i for unstretched length l0: 1/k = l0/EA + 1/k_spring.
+  /// Axial stiffness k_i (N/m) of cable i for unstretched length l0 at zero tension:
+  /// 1/k = l0/EA + 1/k_spring (under tension f the cable term is l0 e^{f/EA}/EA).
   double cableStiffness(int i, double l0) const noexcept;
+  /// Elastic tension of cable i (N) at total geometric length l and rest length l0: the root f of
+  /// l = l0 e^{f/EA} + L0 + f/k_spring (thesis 5.21, 5.27), 0 when slack; k gets dl/df inverted.
+  double elasticTension(int i, double l, double l0, double& k) const noexcept;
   /// Unstretched cable length at motor angle q of cable i (motorAngle's inverse).
   double restLength(int i, double q) const noexcept;
   /// Drum radius used for cable i (the model's, or the fallback of the options) (m).
@@ -160,9 +201,12 @@ class Simulator {
   bool evaluate(const SimulatorState& s, KinematicsData& kin, SimulatorOutputs& out) const noexcept;
   /// EA used for cable i: the model's, infinite for a rigid cable with a spring, else the option.
   double effectiveEa(int i) const noexcept;
-  /// The step of both step() overloads.
+  /// The step of both step() overloads; block set-points of size 0 hold the last ones.
   SimulatorStatus advance(DriveMode mode, const CableVector& value,
-                          const std::bitset<kMaxCables>& brake, const Wrench& w_external) noexcept;
+                          const std::bitset<kMaxCables>& brake, const BlockVector& block,
+                          const Wrench& w_external) noexcept;
+  /// Moves the block axes one step toward their set-points (BlockServo); into next.
+  void advanceBlocks(const SimulatorState& s0, SimulatorState& next) const noexcept;
 
   const RobotModel& model_;
   SimulatorOptions opt_;
@@ -174,6 +218,8 @@ class Simulator {
   KinematicsData kin_;
   std::vector<Winch> winch_;  // the model's winches with the fallbacks of the options
   CableVector radius_, inertia_, l0_zero_, spring_l0_;
+  BlockVector no_blocks_;     // size 0: "hold the set-points"
+  bool block_rates_ = false;  // cable damping with blocks: the length rate needs dl/ds
   Vec3 gravity_;
   double inductance_fit_ = 0.0;  // exponentially fitted armature inductance (H), see advance()
 };
