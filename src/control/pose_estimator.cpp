@@ -55,12 +55,14 @@ ForwardStatus PoseEstimator::estimate(const CableVector& q, const CableVector& f
     lengths_[i] = totalLength(model_.cable(i), l0, fi);  // (5.21), (5.27)
   }
   if (opt_.method == PoseEstimatorMethod::Involute) {
+    // One convention with the simulator and the joint controller (docs/kinematics.md, "Which part
+    // of a cable stretches"): the whole length from the exit's reference over the wrap to the
+    // attachment stretches, so the involute gets the stretched lengths and no tension, not the
+    // free-span-only stretch of (5.22).
     InvoluteOptions io = opt_.involute;
-    io.tension_a = stretch ? f[a_] : 0.0;  // (5.22)
-    io.tension_b = stretch ? f[b_] : 0.0;
-    CableVector rest(n);
-    for (int i = 0; i < n; ++i) rest[i] = drives_.restLength(i, q[i]);
-    involuteForwardKinematics(model_, rest, a_, b_, io, result_);
+    io.tension_a = 0.0;
+    io.tension_b = 0.0;
+    involuteForwardKinematics(model_, lengths_, a_, b_, io, result_);
   } else {
     forwardKinematics(model_, lengths_, s, last_, opt_.forward, ws_, result_);
   }

@@ -1,6 +1,8 @@
 // The pose from the encoders: motor angles -> rest lengths -> stretched lengths under the last
-// tensions (elongation compensation, thesis 5.6.2, (5.21), (5.27)) -> forward kinematics (LM, or
-// the involute method of 5.6.1 with (5.22)). Real-time once built.
+// tensions (elongation compensation, thesis 5.6.2, (5.21), (5.27), the whole length from the
+// exit's reference to the attachment stretching, as in Simulator and JointPositionController) ->
+// forward kinematics (LM, or the involute method of 5.6.1 on the stretched lengths). Real-time
+// once built.
 #pragma once
 
 #include <string>
