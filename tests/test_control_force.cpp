@@ -51,16 +51,21 @@ TEST(ControlForceControl, DriveMapInvertsTheWinchLaws) {
   EXPECT_NEAR(d.restLength(2, d.motorAngle(2, 0.4)), 0.4, 1e-15);
   EXPECT_NEAR(d.torque(2, 70.0), 0.023 * 70 / 7, 1e-15);
   EXPECT_NEAR(d.tension(2, d.torque(2, 33.0)), 33.0, 1e-12);
-  // CUBE²'s file gives no drum radius: refused with an actionable message, unless a fallback.
+  // A robot file without a drum radius (CUBE²'s with the assumed drum removed): refused with an
+  // actionable message, unless a fallback.
+  RobotSpec spec = loadRobot("cube2").spec();
+  for (Cable& c : spec.cables) c.winch.drum_radius = 0;
+  const RobotModel noDrum(spec);
   try {
-    DriveMap c(loadRobot("cube2"));
+    DriveMap c(noDrum);
     FAIL();
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("drum_radius"), std::string::npos) << e.what();
   }
   DriveMapOptions o;
   o.drum_radius_if_unknown = 0.01;
-  EXPECT_NO_THROW(DriveMap(loadRobot("cube2"), o));
+  EXPECT_NO_THROW(DriveMap(noDrum, o));
+  EXPECT_NO_THROW(DriveMap(loadRobot("cube2")));
 }
 
 TEST(ControlForceControl, TensionsAreTheCrpmClosedFormAndTorquesFollow) {
@@ -198,16 +203,11 @@ TEST(ControlForceControl, PoseEstimatorCompensatesElongation) {
   CableVector q(3);
   for (int i = 0; i < 3; ++i)
     q[i] = d.motorAngle(i, cableRestLength(m.cable(i), k.length[i], f[i]));
-  // The involute method stretches the free span only (thesis 5.6.2: "the unreeled cable is the
-  // only deformed portion", (5.22)); totalLength stretches the whole rest length, as the
-  // simulator does. Motor angles for each law:
-  CableVector q_free = q;
-  for (int i = 0; i < 2; ++i)
-    q_free[i] =
-        d.motorAngle(i, k.length[i] - k.free_length[i] * (1 - std::exp(-f[i] / m.cable(i).ea)));
+  // Both methods stretch the whole rest length from the exit's reference (docs/kinematics.md,
+  // "Which part of a cable stretches"), as totalLength and the simulator do.
   for (const PoseEstimatorMethod method :
        {PoseEstimatorMethod::LevenbergMarquardt, PoseEstimatorMethod::Involute}) {
-    const CableVector& qm = method == PoseEstimatorMethod::Involute ? q_free : q;
+    const CableVector& qm = q;
     PoseEstimatorOptions o;
     o.method = method;
     PoseEstimator est(m, d, o);

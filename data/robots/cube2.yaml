@@ -42,8 +42,20 @@
 #     f_max, to keep the cables taut; the tensioners of Sec. 5 serve that purpose).
 #   * Cable stiffness: Table 1 gives E = 1.0e9 N/m^2 but no diameter, so EA is not computable; the
 #     cables are modelled inextensible (an assumed 1 mm diameter would give EA = 785 N).
-#   * Winch: gear ratio 150 (Sec. 5); drum (pulley) radius and encoder resolution not given (0 =
-#     unknown).
+#   * Winch: gear ratio 150 (Sec. 5).  Drum radius, encoder resolution and inertia are not given; the
+#     values below are ASSUMPTIONS for the motor class Sec. 5 describes (12 V brushed DC gear-motor,
+#     1:150, shaft encoder, driven by an L298N at 2 A max from a 12 V / 5 A supply; docs/robots.md
+#     "cube2", drive data):
+#       - drum_radius 15 mm: a 3D-printed spool on the 6 mm output shaft.  The motor's no-load speed
+#         (12 V / k_e = 1050 rad/s, 67 rpm after 1:150; DcMotor defaults) then pays out 105 mm/s of
+#         cable, above the ~76 mm/s peak of the cube2_* exercises (a 10 mm spool would give 70 mm/s,
+#         too slow for them); at the L298N's 2 A the drum torque eta * 150 * 0.0114 N m/A * 2 A =
+#         3.4 eta N m (2.4 N m at eta = 0.7) matches the 2.35-2.47 N m "motor torque" of eq. (6).
+#       - counts_per_turn 64: a two-channel Hall encoder of 16 pulses per motor turn read in
+#         quadrature (9600 counts per drum turn, 9.8 um of cable per count).
+#       - inertia 5e-3 kg m^2 at the drum: a rotor of 2.2e-7 kg m^2 (a ~15 g armature of ~17 mm
+#         diameter, 1/2 m r^2) times 150^2, plus the spool (2e-6 kg m^2).  Mechanical time constant
+#         J R / (k_t k_e) = 3.7 ms, typical of such small motors.
 #   * Workspace box: |x|, |y|, |z| <= 80 mm and roll, pitch, yaw within +-10 deg, well inside the
 #     frame (inradius of the base triangle r0/2 = 187.5 mm; cables stay >= 200 mm long).
 name: cube2
@@ -65,7 +77,7 @@ workspace:
 defaults:
   f_min: 0.5
   f_max: 10.42
-  winch: {drum_radius: 0, gear_ratio: 150}
+  winch: {drum_radius_mm: 15, gear_ratio: 150, counts_per_turn: 64, inertia: 5e-3}  # assumed, see above
 cables:
   - name: c1                     # i = 1, azimuth 120 deg, lower
     exit: {type: eyelet, point_mm: [-187.5, 324.7595264191645, -325]}
