@@ -524,6 +524,9 @@ void addSimulateCommands(CLI::App& app, int& rc) {
   c->add_option("--stiffness", a->stiffness, "force: PD stiffness toward the reference (N/m)")
       ->capture_default_str();
   c->add_option("--damping", a->damping, "force: PD damping (N s/m; default 0)");
+  c->add_option("--tension-lag", a->tension_lag,
+                "force, tunnel, wall: lag of the commanded tensions that stretch the cable "
+                "lengths in the pose estimate (s; default 0.03 for wall, 0 otherwise)");
   c->add_option("--velocity-filter", a->velocity_filter,
                 "force: cut-off of the velocity estimate (Hz)")
       ->capture_default_str();

@@ -45,9 +45,11 @@ struct SimulateArgs {
   // Force controllers.
   std::string scaling = "scale_about_base";
   std::string gravity_compensation = "on";
-  double stiffness = 2000.0;              ///< Force controller: PD stiffness (N/m).
-  double damping = kUnset;                ///< Force controller: PD damping (N s/m); unset: 0.
-  double velocity_filter = 50.0;          ///< Cut-off of the velocity estimate (Hz).
+  double stiffness = 2000.0;      ///< Force controller: PD stiffness (N/m).
+  double damping = kUnset;        ///< Force controller: PD damping (N s/m); unset: 0.
+  double velocity_filter = 50.0;  ///< Cut-off of the velocity estimate (Hz).
+  double tension_lag = kUnset;  ///< Lag of the tensions in the elongation compensation (s); unset:
+                                ///< 0.03 for wall, 0 otherwise (docs/control.md).
   double f_min = kUnset, f_max = kUnset;  ///< Tension bounds (N); unset: robot's or 5.7's.
   // Tunnel.
   double wall_stiffness = kUnset;  ///< N/mm; unset: 1 (tunnel), 10 (wall).

@@ -39,6 +39,23 @@ Trajectory builtinControllerExercise(const std::string& name) {
 
 namespace {
 
+/// The pose estimator of the force controllers, called once per control period. The stiff 5.7
+/// wall needs the lagged tensions (loop gain k L / EA ~ 2.5 on Sophia-3); the soft tunnel and the
+/// undamped PD are better without the lag's phase (docs/control.md).
+PoseEstimatorOptions estimatorOptions(const SimSetup& s) {
+  PoseEstimatorOptions o;
+  o.period = s.dt;
+  const double lag = s.args.tension_lag;
+  if (std::isnan(lag)) {  // unset
+    o.tension_time_constant = s.args.controller == "wall" ? 0.03 : 0.0;
+  } else {
+    if (!(std::isfinite(lag) && lag >= 0))
+      throw Error(fmt::format("--tension-lag {}: must be >= 0 (s)", lag));
+    o.tension_time_constant = lag;
+  }
+  return o;
+}
+
 using nlohmann::json;
 
 // ---------------------------------------------------------------------------------------------
@@ -144,7 +161,9 @@ bool parseOnOff(const std::string& s, const std::string& option) {
 class ForceSim : public SimController {
  public:
   ForceSim(const SimSetup& s, const ForceControlOptions& o)
-      : s_(s), force_(s.model, s.drives, checked(s, o)), estimator_(s.model, s.drives) {}
+      : s_(s),
+        force_(s.model, s.drives, checked(s, o)),
+        estimator_(s.model, s.drives, estimatorOptions(s)) {}
 
   CableVector initialTensions(const Pose& start) override {
     x_ = start;

@@ -2,6 +2,9 @@
 // simulated robot, its files, and the errors of bad input.
 #include <gtest/gtest.h>
 
+#include <fstream>
+#include <sstream>
+
 #include <filesystem>
 #include <string>
 
@@ -54,10 +57,22 @@ TEST(CliSimulate, BadInputNamesTheOption) {
   auto r = run("simulate ennaiem --exercise no_such_exercise");
   EXPECT_NE(r.status, 0);
   EXPECT_NE(r.out.find("--exercise"), std::string::npos) << r.out;
-  // CUBE^2's file gives no drum radius: the error names the YAML key to set.
-  r = run("simulate cube2 --exercise cube2_shoulder_flexion --duration 0.1");
-  EXPECT_EQ(r.status, 2) << r.out;
-  EXPECT_NE(r.out.find("drum_radius"), std::string::npos) << r.out;
+  // A robot without winch data (CUBE^2's file with its winch line taken out): the error names
+  // the YAML key to set.
+  {
+    std::ifstream in(std::string(CABLEKIT_TEST_DATA_DIR) + "/../data/robots/cube2.yaml");
+    std::stringstream ss;
+    ss << in.rdbuf();
+    std::string yaml = ss.str();
+    const size_t at = yaml.find("\n  winch:");
+    ASSERT_NE(at, std::string::npos);
+    yaml.erase(at, yaml.find('\n', at + 1) - at);
+    const std::string path = ::testing::TempDir() + "/cube2_no_winch.yaml";
+    std::ofstream(path) << yaml;
+    r = run("simulate " + path + " --exercise cube2_shoulder_flexion --duration 0.1");
+    EXPECT_EQ(r.status, 2) << r.out;
+    EXPECT_NE(r.out.find("drum_radius"), std::string::npos) << r.out;
+  }
   // An exercise of another motion pattern.
   r = run("simulate cube2 --exercise ennaiem_figure8");
   EXPECT_EQ(r.status, 2) << r.out;

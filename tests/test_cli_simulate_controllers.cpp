@@ -69,13 +69,14 @@ TEST(CliSimulateWall, PenetrationOfACompliantHandIsTheSpringBalance) {
   // normal the hand and the wall balance at d = k_h D / (k_h + k); tangentially nothing resists.
   // Unsaturated (F = k d ~ 22 N), so the direction is kept without any scaling.
   const double kh = 2000, k = 1e4, D = pathDepth();
-  // The wall acts at the pose estimated from the encoders; the elongation laws of estimator and
-  // simulator differ, which here renders the wall ~20 % stiffer (measured 1.80 mm against 2.17).
+  // The wall acts at the pose estimated from the encoders, with the elongation compensated by
+  // the lagged commanded tensions (measured 2.166 mm against 2.165).
   const auto j =
       runJson("simulate sophia3 --controller wall --scaling none --hand-stiffness 2000 --json");
   const auto& w = j["wall"];
   const double d = kh * D / (kh + k);
-  EXPECT_NEAR(w["final_depth"].get<double>(), d, 0.25 * d);
+  EXPECT_NEAR(w["final_depth"].get<double>(), d, 0.02 * d);
+  EXPECT_EQ(j["stale_pose_cycles"].get<int>(), 0);
   EXPECT_EQ(w["saturated_compared_cycles"].get<int>(), 0);
   EXPECT_LT(w["unsaturated_max_angle_error"].get<double>(), 2.0 * kDeg);
   // On the way in the hand lags its moving target (damping 300 N s/m) and the depth overshoots

@@ -1,6 +1,8 @@
 // Forward kinematics from motor angles with elongation compensation (pose_estimator.hpp).
 #include "cablekit/control/pose_estimator.hpp"
 
+#include <cmath>
+
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/elongation.hpp"
 
@@ -10,6 +12,9 @@ std::string PoseEstimatorOptions::validate() const {
   if (const std::string e = forward.validate(); !e.empty()) return "forward: " + e;
   if (involute.max_iterations < 1) return "involute.max_iterations must be >= 1";
   if (!(involute.tolerance > 0)) return "involute.tolerance must be > 0";
+  if (!(tension_time_constant >= 0 && std::isfinite(tension_time_constant)))
+    return "tension_time_constant must be >= 0 (s)";
+  if (!(period > 0 && std::isfinite(period))) return "period must be > 0 (s)";
   return {};
 }
 
@@ -31,12 +36,14 @@ PoseEstimator::PoseEstimator(const RobotModel& model, const DriveMap& drives,
     a_ = a, b_ = b;
   }
   lengths_.setZero(model.numCables());
+  tension_.resize(0);
   last_ = model.home();
   result_.pose = last_;
 }
 
 void PoseEstimator::reset(const Pose& x) noexcept {
   if (x.size() == model_.dof() && x.allFinite()) last_ = x;
+  tension_.resize(0);
 }
 
 ForwardStatus PoseEstimator::estimate(const CableVector& q, const CableVector& f,
@@ -49,9 +56,16 @@ ForwardStatus PoseEstimator::estimate(const CableVector& q, const CableVector& f
     return result_.status;
   }
   const bool stretch = opt_.elongation_compensation && f.size() == n;
+  if (stretch) {
+    // The lag: exact discretisation of tau df/dt = f_cmd - f over one period.
+    if (tension_.size() != n || opt_.tension_time_constant == 0)
+      tension_ = f;
+    else
+      tension_ += (1.0 - std::exp(-opt_.period / opt_.tension_time_constant)) * (f - tension_);
+  }
   for (int i = 0; i < n; ++i) {
     const double l0 = drives_.restLength(i, q[i]);
-    const double fi = stretch ? f[i] : 0.0;
+    const double fi = stretch ? tension_[i] : 0.0;
     lengths_[i] = totalLength(model_.cable(i), l0, fi);  // (5.21), (5.27)
   }
   if (opt_.method == PoseEstimatorMethod::Involute) {

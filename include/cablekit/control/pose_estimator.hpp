@@ -22,6 +22,13 @@ enum class PoseEstimatorMethod {
 struct PoseEstimatorOptions {
   PoseEstimatorMethod method = PoseEstimatorMethod::LevenbergMarquardt;
   bool elongation_compensation = true;  ///< Stretch the rest lengths by the tensions (5.6.2).
+  /// First-order lag (s) applied to the given tensions before they stretch the lengths: the
+  /// cables' tensions follow the commanded ones through the drum-cable dynamics, and stretching
+  /// by a command that has not arrived yet closes a positive loop of gain ~ k L / EA with a stiff
+  /// force field (docs/control.md, "Elongation compensation in force control"); 0: as given.
+  double tension_time_constant = 0.0;
+  double period = 1e-3;  ///< Time between two estimates (s), for that lag.
+
   /// For LevenbergMarquardt (cold_start is ignored). Default accept_residual 1 mm RMS: measured
   /// lengths of a redundant robot never agree exactly (elasticity laws, encoder counts).
   ForwardOptions forward = [] {
@@ -40,10 +47,12 @@ class PoseEstimator {
   /// Throws cablekit::Error on invalid options or when Involute has no usable cable pair.
   PoseEstimator(const RobotModel& model, const DriveMap& drives,
                 const PoseEstimatorOptions& options = {});
-  /// Warm start for the next estimate (e.g. the home pose after calibration).
+  /// Warm start for the next estimate (e.g. the home pose after calibration); the tension lag
+  /// restarts from the next tensions given.
   void reset(const Pose& x) noexcept;
-  /// Pose from motor angles q with cable tensions f (the commanded ones, thesis footnote 9; any
-  /// size-0 vector means zero) and blocks s. On success x is the new pose and the warm start.
+  /// Pose from motor angles q with cable tensions f (the commanded ones, thesis footnote 9, lagged
+  /// by tension_time_constant; any size-0 vector means zero) and blocks s. On success x is the new
+  /// pose and the warm start.
   ForwardStatus estimate(const CableVector& q, const CableVector& f, const BlockVector& s,
                          Pose& x) noexcept;
   /// Geometric cable lengths of the last estimate (m).
@@ -58,6 +67,7 @@ class PoseEstimator {
   ForwardWorkspace ws_;
   ForwardResult result_;
   CableVector lengths_;
+  CableVector tension_;  ///< The lagged tensions (empty until the first call).
   Pose last_;
   int a_ = -1, b_ = -1;
 };
