@@ -191,6 +191,37 @@ TEST(ControlForceControl, BadInputsGiveDefinedOutputs) {
   EXPECT_THROW(ForceController(m, d, o), Error);
 }
 
+TEST(ControlForceControl, PoseEstimatorLagsTheTensionsOfTheCompensation) {
+  // tau df/dt = f_cmd - f sampled every period: after a step from f1 to f2 the lengths are
+  // stretched by f2 + (f1 - f2) exp(-k T / tau) after k more calls; reset() restarts the lag.
+  const RobotModel m = loadRobot("sophia3");
+  const DriveMap d(m);
+  PoseEstimatorOptions o;
+  o.tension_time_constant = 0.02;
+  o.period = 1e-3;
+  PoseEstimator est(m, d, o);
+  const CableVector q = CableVector::Zero(3);
+  const CableVector f1 = CableVector::Constant(3, 10.0),
+                    f2 = (CableVector(3) << 90, 50, 20).finished();
+  Pose x;
+  est.estimate(q, f1, m.homeBlocks(), x);  // the first call takes f1 as it is
+  for (int k = 1; k <= 25; ++k) {
+    est.estimate(q, f2, m.homeBlocks(), x);
+    const double w = std::exp(-k * o.period / o.tension_time_constant);
+    for (int i = 0; i < 3; ++i) {
+      const double f = f2[i] + (f1[i] - f2[i]) * w;
+      EXPECT_NEAR(est.lengths()[i], totalLength(m.cable(i), d.restLength(i, q[i]), f), 1e-12)
+          << k << " " << i;
+    }
+  }
+  est.reset(m.home());
+  est.estimate(q, f1, m.homeBlocks(), x);
+  for (int i = 0; i < 3; ++i)
+    EXPECT_NEAR(est.lengths()[i], totalLength(m.cable(i), d.restLength(i, q[i]), f1[i]), 1e-12);
+  o.tension_time_constant = -1;
+  EXPECT_THROW(PoseEstimator(m, d, o), Error);
+}
+
 TEST(ControlForceControl, PoseEstimatorCompensatesElongation) {
   // Rest lengths from motor angles, stretched by the tensions (5.21), (5.27): forward kinematics
   // recovers the pose; without compensation the error is the stretch (5 % at 100 N of EA 1960 N).
