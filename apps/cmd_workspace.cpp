@@ -11,7 +11,6 @@
 #include <algorithm>
 #include <fstream>
 #include <limits>
-#include <numbers>
 #include "cablekit/cablekit.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -133,145 +132,6 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
   return 0;
 }
 
-/// Index functions available to `cablekit workspace`.
-struct IndexFunction {
-  const char* name;
-  const char* label;
-  PoseFunction f;
-};
-
-/// What the tension-dependent indices use: bounds, a wrench to exert and a required box about it.
-struct IndexSettings {
-  CableVector f_min, f_max;
-  Wrench wrench, box;
-};
-
-/// Smallest angle (rad) between a cable and a platform side at its attachment, Ennaiem (9) with
-/// the sides taken as the two edges of the attachments' convex hull at each attachment (both, so
-/// the value is conservative); NaN unless planar with at least three distinct attachments.
-double smallestCablePlatformAngle(const RobotModel& m, const KinematicsData& k) {
-  if (!isPlanar(m.motion())) return std::nan("");
-  std::vector<Eigen::Vector2d> pts;
-  for (const Cable& c : m.cables()) {
-    const Eigen::Vector2d p = c.attachment.point.head<2>();
-    bool seen = false;
-    for (const auto& q : pts) seen = seen || (q - p).norm() < 1e-9;
-    if (!seen) pts.push_back(p);
-  }
-  if (pts.size() < 3) return std::nan("");
-  // Convex hull (monotone chain), counter-clockwise.
-  std::sort(pts.begin(), pts.end(), [](const auto& a, const auto& b) {
-    return a.x() < b.x() || (a.x() == b.x() && a.y() < b.y());
-  });
-  std::vector<Eigen::Vector2d> h(2 * pts.size());
-  size_t n = 0;
-  auto cross = [](const Eigen::Vector2d& o, const Eigen::Vector2d& a, const Eigen::Vector2d& b) {
-    return (a - o).x() * (b - o).y() - (a - o).y() * (b - o).x();
-  };
-  for (size_t i = 0; i < pts.size(); ++i) {
-    while (n >= 2 && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
-    h[n++] = pts[i];
-  }
-  for (size_t i = pts.size() - 1, t = n + 1; i-- > 0;) {
-    while (n >= t && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
-    h[n++] = pts[i];
-  }
-  h.resize(n - 1);
-  double best = std::numbers::pi;
-  for (int i = 0; i < m.numCables(); ++i) {
-    const Eigen::Vector2d p = m.cable(i).attachment.point.head<2>();
-    for (size_t v = 0; v < h.size(); ++v) {
-      if ((h[v] - p).norm() > 1e-9) continue;
-      for (const auto& q : {h[(v + 1) % h.size()], h[(v + h.size() - 1) % h.size()]}) {
-        const Vec3 e = k.rotation * Vec3((q - p).x(), (q - p).y(), 0).normalized();
-        const double c = std::clamp(k.unit_vectors.col(i).dot(e), -1.0, 1.0);
-        best = std::min(best, std::acos(c));
-      }
-    }
-  }
-  return best;
-}
-
-std::vector<IndexFunction> workspaceIndices(const IndexSettings& s) {
-  const double nan = std::numeric_limits<double>::quiet_NaN();
-  auto indices = [s](const RobotModel& m, const KinematicsData& k, ManipulabilityIndices& mi) {
-    thread_local WrenchSetWorkspace ws;
-    return availableWrenchSet(k.A, s.f_min, s.f_max, ws) == WrenchSetStatus::Ok &&
-           manipulabilityIndices(ws, forceDimensions(m.motion()), mi) == WrenchSetStatus::Ok;
-  };
-  return {
-      {"closure", "wrench closure (1 = yes)",
-       [](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
-         o[0] = wrenchClosure(k.A).closed() ? 1.0 : std::nan("");
-       }},
-      {"feasible", "tensions within [f_min, f_max] exert --wrench (1 = yes)",
-       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
-         MinimumNormResult r;
-         minimumNormTensions(k.A, s.wrench, s.f_min, s.f_max, TensionOptions{}, r);
-         o[0] = r.ok() ? 1.0 : std::nan("");
-       }},
-      {"tension", "largest minimum-norm tension for --wrench [N]",
-       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
-         MinimumNormResult r;
-         minimumNormTensions(k.A, s.wrench, s.f_min, s.f_max, TensionOptions{}, r);
-         o[0] = r.ok() ? r.f.maxCoeff() : std::nan("");
-       }},
-      {"capacity", "capacity margin of the box --wrench +- --box [N, N m]",
-       [s](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
-         thread_local WrenchSetWorkspace ws;
-         o[0] = availableWrenchSet(k.A, s.f_min, s.f_max, ws) == WrenchSetStatus::Ok
-                    ? capacityMarginBox(ws, s.wrench, s.box)
-                    : std::nan("");
-       }},
-      {"angle", "smallest cable-platform angle [deg] (Ennaiem 9)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         o[0] = smallestCablePlatformAngle(m, k) / kDeg;
-       }},
-      {"condition", "1/cond(A) of the structure matrix",
-       [](const RobotModel&, const Pose&, const KinematicsData& k, double* o) {
-         Eigen::JacobiSVD<StructureMatrix> svd(k.A);
-         const auto sv = svd.singularValues();
-         o[0] = sv[0] > 0 ? sv[sv.size() - 1] / sv[0] : 0.0;
-       }},
-      {"dexterity", "dexterity 1/cond(A_bar) (thesis 2.13-2.16)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         double v;
-         o[0] = dexterity(m, k, DexterityOptions{}, v) == IndexStatus::Ok ? v : std::nan("");
-       }},
-      {"inertial", "inertial isotropy 1/cond(Lambda_bar) (thesis 2.20-2.25)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         double v;
-         o[0] = inertialIsotropy(m, k, InertiaOptions{}, v) == IndexStatus::Ok ? v : std::nan("");
-       }},
-      {"power", "power dissipation P/P_min (thesis 2.4-2.7)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         PowerDissipation p;
-         o[0] =
-             powerDissipation(m, k, PowerOptions{}, p) == PowerStatus::Ok ? p.ratio : std::nan("");
-       }},
-      {"iF", "isotropic force iF [N] (thesis 2.3, f_min <= f <= f_max)",
-       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         ManipulabilityIndices mi;
-         o[0] = indices(m, k, mi) ? mi.force : nan;
-       }},
-      {"iM", "isotropic moment iM [N m] (thesis 2.3, f_min <= f <= f_max)",
-       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         ManipulabilityIndices mi;
-         o[0] = indices(m, k, mi) && forceDimensions(m.motion()) < m.dof() ? mi.moment : nan;
-       }},
-      {"iI", "force-moment coupling iI (thesis 2.3, f_min <= f <= f_max)",
-       [indices, nan](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         ManipulabilityIndices mi;
-         o[0] = indices(m, k, mi) ? mi.coupling : nan;
-       }},
-      {"stiffness", "stiffness ratio lambda_min/lambda_max of K (Ennaiem 12)",
-       [](const RobotModel& m, const Pose&, const KinematicsData& k, double* o) {
-         double v;
-         o[0] = stiffnessRatio(m, k, StiffnessOptions{}, v) == IndexStatus::Ok ? v : std::nan("");
-       }},
-  };
-}
-
 /// Options of `cablekit workspace` besides the robot ones.
 struct WorkspaceArgs {
   std::string index = "closure", rect, circle, base, out, sweep, reduce = "worst", wrench, box;
@@ -331,21 +191,18 @@ int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
   auto [lo, hi] = tensionLimits(r);
   if (std::isfinite(a.f_min)) lo.setConstant(a.f_min);
   if (std::isfinite(a.f_max)) hi.setConstant(a.f_max);
-  IndexSettings is{lo, hi, readWrench(r, a.wrench, "--wrench"), readWrench(r, a.box, "--box")};
+  PoseIndexSettings is{lo, hi, readWrench(r, a.wrench, "--wrench"), readWrench(r, a.box, "--box")};
   for (int i = 0; i < r.numCables(); ++i)
     if (!(lo[i] <= hi[i]))
       throw Error(fmt::format("--f-min/--f-max: cable '{}' would have f_min {} > f_max {}",
                               r.cable(i).name, lo[i], hi[i]));
-  const auto all = workspaceIndices(is);
-  const IndexFunction* fn = nullptr;
-  std::vector<std::string> known;
-  for (const auto& f : all) {
-    known.push_back(f.name);
-    if (a.index == f.name) fn = &f;
+  PoseIndex index;
+  try {
+    index = poseIndex(a.index, is);
+  } catch (const Error& e) {
+    throw Error(std::string("--index: ") + e.what());
   }
-  if (!fn)
-    throw Error(
-        fmt::format("--index: unknown index '{}'; available: {}", a.index, fmt::join(known, ", ")));
+  const PoseIndex* fn = &index;
   if (a.points < 2 || a.points > 2001)
     throw Error(fmt::format("--points: {} is outside [2, 2001]", a.points));
   GridSpec g;

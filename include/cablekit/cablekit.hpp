@@ -35,3 +35,4 @@
 #include "cablekit/types.hpp"
 #include "cablekit/workspace/comparison.hpp"
 #include "cablekit/workspace/grid.hpp"
+#include "cablekit/workspace/pose_indices.hpp"

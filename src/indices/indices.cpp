@@ -2,8 +2,10 @@
 #include "cablekit/indices/indices.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <limits>
+#include <numbers>
 
 namespace cablekit {
 
@@ -382,6 +384,53 @@ double cablePlatformAngles(const RobotModel& model, const KinematicsData& data,
     smallest = std::min(smallest, alpha[i]);
   }
   return smallest;
+}
+
+double smallestCablePlatformAngle(const RobotModel& m, const KinematicsData& k) noexcept {
+  if (!isPlanar(m.motion())) return kNaN;
+  // Distinct attachments (at most kMaxCables), then their convex hull (monotone chain, ccw).
+  std::array<std::array<double, 2>, kMaxCables> pts;
+  size_t np = 0;
+  auto dist = [](const std::array<double, 2>& a, double x, double y) {
+    return std::hypot(a[0] - x, a[1] - y);
+  };
+  for (const Cable& c : m.cables()) {
+    const double x = c.attachment.point.x(), y = c.attachment.point.y();
+    bool seen = false;
+    for (size_t q = 0; q < np; ++q) seen = seen || dist(pts[q], x, y) < 1e-9;
+    if (!seen) pts[np++] = {x, y};
+  }
+  if (np < 3) return kNaN;
+  std::sort(
+      pts.begin(), pts.begin() + static_cast<std::ptrdiff_t>(np),
+      [](const auto& a, const auto& b) { return a[0] < b[0] || (a[0] == b[0] && a[1] < b[1]); });
+  std::array<std::array<double, 2>, 2 * kMaxCables> h;
+  size_t n = 0;
+  auto cross = [](const auto& o, const auto& a, const auto& b) {
+    return (a[0] - o[0]) * (b[1] - o[1]) - (a[1] - o[1]) * (b[0] - o[0]);
+  };
+  for (size_t i = 0; i < np; ++i) {
+    while (n >= 2 && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
+    h[n++] = pts[i];
+  }
+  for (size_t i = np - 1, t = n + 1; i-- > 0;) {
+    while (n >= t && cross(h[n - 2], h[n - 1], pts[i]) <= 0) --n;
+    h[n++] = pts[i];
+  }
+  const size_t hn = n - 1;
+  double best = std::numbers::pi;
+  for (int i = 0; i < m.numCables(); ++i) {
+    const double px = m.cable(i).attachment.point.x(), py = m.cable(i).attachment.point.y();
+    for (size_t v = 0; v < hn; ++v) {
+      if (dist(h[v], px, py) > 1e-9) continue;
+      for (const auto& q : {h[(v + 1) % hn], h[(v + hn - 1) % hn]}) {
+        const Vec3 e = k.rotation * Vec3(q[0] - px, q[1] - py, 0).normalized();
+        const double c = std::clamp(k.unit_vectors.col(i).dot(e), -1.0, 1.0);
+        best = std::min(best, std::acos(c));  // Ennaiem (9)
+      }
+    }
+  }
+  return best;
 }
 
 double tensionCriterion(const Eigen::Ref<const Eigen::MatrixXd>& T) noexcept {

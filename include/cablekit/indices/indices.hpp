@@ -132,6 +132,10 @@ using PlatformEdges = UnitVectors;
 /// toward the frame; returns the smallest (NaN on a size error).
 double cablePlatformAngles(const RobotModel& model, const KinematicsData& data,
                            const PlatformEdges& edges, CableVector& alpha) noexcept;
+/// Smallest angle (rad) between a cable and a platform side at its attachment, Ennaiem (9) with
+/// the sides taken as both edges of the attachments' convex hull meeting at each attachment (so
+/// the value is conservative); NaN unless planar with at least three distinct attachments.
+double smallestCablePlatformAngle(const RobotModel& model, const KinematicsData& data) noexcept;
 /// C1 = (1/n) sum_i mean_j T_i(j) / max_j T_i(j), Ennaiem (11); tensions: one row per cable, one
 /// column per trajectory point. NaN when empty.
 double tensionCriterion(const Eigen::Ref<const Eigen::MatrixXd>& tensions) noexcept;
