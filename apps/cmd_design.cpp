@@ -20,6 +20,7 @@
 #include "cablekit/design/task.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/model/load.hpp"
+#include "cablekit/model/write.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"

@@ -121,7 +121,4 @@ std::vector<std::string> builtinFamilyNames();
 /// Loads a built-in family name or, when it names a file or ends in .yaml, a path.
 DesignFamily loadDesignFamily(const std::string& nameOrPath);
 
-/// A robot as YAML text in the format of docs/robot-format.md (SI keys) that loadRobot reads back.
-std::string robotYaml(const RobotModel& model);
-
 }  // namespace cablekit
