@@ -378,6 +378,7 @@ struct TaskArgs {
   std::string c1 = "bound";
   std::string out;
   std::string checkpoint, resume;
+  std::vector<std::string> conditions;  // --condition, added to the family's task.conditions
   unsigned seed = 1;
   int population = 0;    // 0: the family's task.population
   int generations = -1;  // -1: the family's task.generations
@@ -396,8 +397,28 @@ extern "C" void onInterrupt(int) {
   g_stop = true;
 }
 
-json evaluationJson(const TaskEvaluation& e) {
+/// The conditions' values, one object per condition.
+json conditionsJson(const TaskEvaluator& ev, const TaskEvaluation& e) {
+  json out = json::array();
+  const auto& cs = ev.options().conditions;
+  for (size_t k = 0; k < cs.size() && k < e.conditions.size(); ++k) {
+    const ConditionResult& r = e.conditions[k];
+    out.push_back({{"condition", cs[k].text(ev.samples().motion)},
+                   {"value", r.value},
+                   {"satisfied", r.satisfied},
+                   {"binding", r.binding},
+                   {"penalty", r.penalty},
+                   {"term", r.term}});
+  }
+  return out;
+}
+
+json evaluationJson(const TaskEvaluator& ev, const TaskEvaluation& e) {
   return {{"F", e.objective},
+          {"conditions", conditionsJson(ev, e)},
+          {"penalty_conditions", e.penalty_conditions},
+          {"condition_terms", e.condition_terms},
+          {"condition_violations", e.condition_violations},
           {"weighted", e.weighted},
           {"C1", e.c1},
           {"C2", e.c2},
@@ -453,6 +474,12 @@ json bindingConstraints(const TaskEvaluator& ev, const Eigen::VectorXd& p,
   if (e.frame_violations)
     b.push_back(fmt::format("(17) {} pulleys off the frame (up to {:.1f} mm)", e.frame_violations,
                             e.max_frame_distance * 1e3));
+  const auto& cs = ev.options().conditions;
+  for (size_t k = 0; k < cs.size() && k < e.conditions.size(); ++k)
+    if (e.conditions[k].binding && cs[k].bound != TaskCondition::Bound::None)
+      b.push_back(fmt::format("condition '{}': value {:.6g} ({})", cs[k].text(ev.samples().motion),
+                              e.conditions[k].value,
+                              e.conditions[k].satisfied ? "active" : "violated"));
   return b;
 }
 
@@ -520,6 +547,14 @@ int cmdTask(const TaskArgs& a) {
   }
   to.dynamics = !a.quasi_static;
   if (const std::string v = to.validate(); !v.empty()) throw Error("--weights: " + v);
+  to.conditions = ft.conditions;
+  for (const std::string& c : a.conditions) {
+    try {
+      to.conditions.push_back(parseTaskCondition(c, family.base.motion));
+    } catch (const Error& e) {
+      throw Error(std::string("--condition: ") + e.what());
+    }
+  }
   const Trajectory traj = loadTrajectory(exercise);
   const TaskEvaluator ev(family, taskSamples(traj), to);
 
@@ -553,6 +588,12 @@ int cmdTask(const TaskArgs& a) {
             {"weights", w},
             {"c1", a.c1},
             {"dynamics", to.dynamics},
+            {"conditions",
+             [&] {
+               json c = json::array();
+               for (const auto& q : to.conditions) c.push_back(q.text(family.base.motion));
+               return c;
+             }()},
             {"parameters", json::array()}};
   for (const auto& q : family.parameters)
     j["parameters"].push_back({{"name", q.name}, {"lower", q.lower}, {"upper", q.upper}});
@@ -562,7 +603,7 @@ int cmdTask(const TaskArgs& a) {
     const TaskEvaluation e = ev.evaluate(star);
     j["paper"] = {{"design", toJson(family.parametersOf(star.spec()))},
                   {"table3", {{"F", 0.35}, {"C1", 0.124}, {"C2", 0.588}, {"C3", 0.3}}},
-                  {"evaluation", evaluationJson(e)}};
+                  {"evaluation", evaluationJson(ev, e)}};
   }
 
   Eigen::VectorXd best;
@@ -589,7 +630,7 @@ int cmdTask(const TaskArgs& a) {
   j["design"] = json::object();
   for (int i = 0; i < family.size(); ++i)
     j["design"][family.parameters[static_cast<size_t>(i)].name] = best[i];
-  j["evaluation"] = evaluationJson(be);
+  j["evaluation"] = evaluationJson(ev, be);
   j["binding"] = bindingConstraints(ev, best, be);
 
   // Pareto front of (14) (NSGA-II with the same population, generations and seed).
@@ -792,8 +833,11 @@ int cmdTask(const TaskArgs& a) {
         "{:.4f}  C3 {:.4f}  {}\n",
         name, d, "", e.objective, e.weighted, e.c1, e.c1_per_cable_max, e.c2, e.c3,
         e.feasible() ? "feasible"
-                     : fmt::format("violates (8) at {} points, (9) at {}, (17) {} pulleys",
-                                   e.tension_violations, e.angle_violations, e.frame_violations));
+                     : fmt::format("violates (8) at {} points, (9) at {}, (17) {} pulleys{}",
+                                   e.tension_violations, e.angle_violations, e.frame_violations,
+                                   e.condition_violations
+                                       ? fmt::format(", {} conditions", e.condition_violations)
+                                       : ""));
   };
   txt += row(optimise ? "best design" : a.evaluate, best, be);
   txt += fmt::format(
@@ -801,6 +845,17 @@ int cmdTask(const TaskArgs& a) {
       "dexterity {:.3f}\n",
       "", be.min_tension, be.max_tension, be.min_angle / kDeg, be.mean_stiffness_ratio,
       be.mean_dexterity);
+  for (size_t k = 0; k < to.conditions.size() && k < be.conditions.size(); ++k) {
+    const ConditionResult& r = be.conditions[k];
+    const TaskCondition& c = to.conditions[k];
+    txt += fmt::format(
+        "{:<12} condition '{}': {:.6g}{}{}{}\n", "", c.text(family.base.motion), r.value,
+        c.bound == TaskCondition::Bound::None ? ""
+        : r.satisfied                         ? (r.binding ? ", holds (active)" : ", holds")
+                                              : ", violated",
+        r.penalty > 0 ? fmt::format(", penalty {:.4g}", r.penalty) : "",
+        c.goal != TaskCondition::Goal::None ? fmt::format(", term {:.6g}", r.term) : "");
+  }
   if (j.contains("paper")) {
     const RobotModel star = loadRobot("ennaiem");
     txt += row("paper I*", family.parametersOf(star.spec()), ev.evaluate(star));
@@ -887,6 +942,10 @@ void addDesignCommands(CLI::App& app, int& rc) {
                    "also the weight map of Fig. 8 with this beta step (e.g. 0.1)");
   task->add_option("--map-generations", t->map_generations,
                    "PSO generations per weight-map cell (50)");
+  task->add_option("--condition", t->conditions,
+                   "a condition on an analysis index, repeatable, e.g. 'iF >= 5 along trajectory', "
+                   "'closure measure >= 0.1 over rect:-0.2,0.2,-0.2,0.2', 'maximise 0.1 dexterity "
+                   "mean along trajectory' (docs/task-design.md)");
   task->add_flag("--quasi-static", t->quasi_static,
                  "tensions without the trajectory's velocities and accelerations");
   task->add_option("--out", t->out,

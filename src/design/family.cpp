@@ -199,6 +199,166 @@ FamilyDrive readDrive(const Ctx& ctx, const YAML::Node& n, const std::string& pa
   return d;
 }
 
+/// A list of numbers of the given size.
+std::vector<double> numberList(const Ctx& ctx, const YAML::Node& n, const std::string& key,
+                               size_t size) {
+  if (!n.IsSequence() || n.size() != size)
+    ctx.fail(n, key, fmt::format("expected a list of {} numbers", size));
+  std::vector<double> v;
+  for (size_t k = 0; k < size; ++k) v.push_back(number(ctx, n[k], key));
+  return v;
+}
+
+/// One entry of task.conditions: the grammar of parseTaskCondition as text, or a mapping.
+TaskCondition readCondition(const Ctx& ctx, const YAML::Node& n, const std::string& path,
+                            MotionPattern motion) {
+  if (n.IsScalar()) {
+    try {
+      return parseTaskCondition(n.Scalar(), motion);
+    } catch (const Error& e) {
+      ctx.fail(n, path, e.what());
+    }
+  }
+  checkKeys(ctx, n, path,
+            {"index", "along", "over", "reduce", "above", "at_least", "at_most", "minimise",
+             "maximise", "wrench", "box"});
+  using C = TaskCondition;
+  C c;
+  if (!n["index"]) ctx.fail(n, path, "missing 'index' (a pose index such as iF)");
+  c.index = text(ctx, n["index"], path + ".index");
+  if (n["along"] && n["over"])
+    ctx.fail(n["over"], path + ".over", "give 'along' or 'over', not both");
+  if (const YAML::Node a = n["along"]) {
+    if (text(ctx, a, path + ".along") != "trajectory")
+      ctx.fail(a, path + ".along", "expected 'trajectory'");
+    c.domain = C::Domain::Trajectory;
+  } else if (const YAML::Node o = n["over"]) {
+    const std::string op = path + ".over";
+    checkKeys(ctx, o, op, {"rect", "box", "circle", "points", "sweep"});
+    c.domain = C::Domain::Region;
+    GridSpec& g = c.region;
+    const int shapes = (o["rect"] ? 1 : 0) + (o["box"] ? 1 : 0) + (o["circle"] ? 1 : 0);
+    if (shapes != 1) ctx.fail(o, op, "give exactly one of rect, box, circle");
+    auto unit = [&](int axis) { return axis >= translationDof(motion) ? kDeg : 1.0; };
+    if (o["circle"]) {
+      const auto v = numberList(ctx, o["circle"], op + ".circle", 3);
+      g.shape = RegionShape::Circle;
+      g.centre = {v[0], v[1]};
+      g.radius = v[2];
+      if (!(g.radius > 0)) ctx.fail(o["circle"], op + ".circle", "the radius must be > 0");
+      g.points = {21, 21, 1};
+    } else {
+      const bool rect = static_cast<bool>(o["rect"]);
+      const std::string k = op + (rect ? ".rect" : ".box");
+      const YAML::Node b = rect ? o["rect"] : o["box"];
+      const size_t n2 = rect ? 4 : 6;
+      const auto v = numberList(ctx, b, k, n2);
+      g.shape = rect ? RegionShape::Rectangle : RegionShape::Box;
+      for (size_t d = 0; d < n2 / 2; ++d) {
+        g.lo[d] = v[2 * d] * unit(static_cast<int>(d)),
+        g.hi[d] = v[2 * d + 1] * unit(static_cast<int>(d));
+        if (!(g.lo[d] < g.hi[d]))
+          ctx.fail(b, k, "each lower end must be below its upper end (SI, angles in deg)");
+      }
+      g.points = rect ? std::array<int, 3>{21, 21, 1} : std::array<int, 3>{11, 11, 11};
+    }
+    if (const YAML::Node p = o["points"]) {
+      const double v = number(ctx, p, op + ".points");
+      if (v < 2 || v > 2001 || v != std::floor(v))
+        ctx.fail(p, op + ".points", "expected a whole number in [2, 2001]");
+      const int m = static_cast<int>(v);
+      g.points = {m, m, g.shape == RegionShape::Box ? m : 1};
+    }
+    if (const YAML::Node w = o["sweep"]) {
+      const std::string sp = op + ".sweep";
+      checkKeys(ctx, w, sp, {"coordinate", "range", "range_deg", "samples", "reduce"});
+      if (!w["coordinate"]) ctx.fail(w, sp, "missing 'coordinate' (e.g. theta)");
+      const std::string name = text(ctx, w["coordinate"], sp + ".coordinate");
+      const auto names = poseCoordinateNames(motion);
+      const auto it = std::find(names.begin(), names.end(), name);
+      if (it == names.end())
+        ctx.fail(w["coordinate"], sp + ".coordinate",
+                 fmt::format("'{}' is not a pose coordinate (did you mean '{}'?): {}", name,
+                             closestName(name, names), fmt::join(names, ", ")));
+      const int axis = static_cast<int>(it - names.begin());
+      if (w["range"] && w["range_deg"])
+        ctx.fail(w["range_deg"], sp + ".range_deg", "give the range in one unit only");
+      const bool deg = static_cast<bool>(w["range_deg"]);
+      if (!w["range"] && !deg) ctx.fail(w, sp, "missing 'range' (or 'range_deg'): [lo, hi]");
+      const auto r = numberList(ctx, deg ? w["range_deg"] : w["range"],
+                                sp + (deg ? ".range_deg" : ".range"), 2);
+      g.sweep.axes = {axis, -1, -1};
+      g.sweep.lo = {r[0] * (deg ? kDeg : 1.0), 0, 0};
+      g.sweep.hi = {r[1] * (deg ? kDeg : 1.0), 0, 0};
+      int samples = 1;
+      if (const YAML::Node s = w["samples"]) {
+        const double v = number(ctx, s, sp + ".samples");
+        if (v < 1 || v != std::floor(v))
+          ctx.fail(s, sp + ".samples", "expected a whole number >= 1");
+        samples = static_cast<int>(v);
+      }
+      g.sweep.points = {samples, 1, 1};
+      if (const YAML::Node s = w["reduce"]) {
+        const std::string red = text(ctx, s, sp + ".reduce");
+        if (red == "worst")
+          g.sweep.reduction = SweepReduction::Worst;
+        else if (red == "best")
+          g.sweep.reduction = SweepReduction::Best;
+        else if (red == "mean")
+          g.sweep.reduction = SweepReduction::Mean;
+        else
+          ctx.fail(s, sp + ".reduce", "expected worst, best or mean, got '" + red + "'");
+      }
+    }
+  } else {
+    ctx.fail(n, path, "missing 'along: trajectory' or 'over: {rect|box|circle: [...]}'");
+  }
+  if (const YAML::Node r = n["reduce"]) {
+    const std::string red = text(ctx, r, path + ".reduce");
+    if (red == "min")
+      c.reduction = C::Reduction::Min;
+    else if (red == "mean")
+      c.reduction = C::Reduction::Mean;
+    else if (red == "max")
+      c.reduction = C::Reduction::Max;
+    else if (red == "measure")
+      c.reduction = C::Reduction::Measure;
+    else
+      ctx.fail(r, path + ".reduce", "expected min, mean, max or measure, got '" + red + "'");
+  }
+  if (const YAML::Node a = n["above"]) {
+    if (c.reduction != C::Reduction::Measure)
+      ctx.fail(a, path + ".above", "'above' is the threshold of 'reduce: measure'");
+    c.threshold = number(ctx, a, path + ".above");
+  }
+  if (n["at_least"] && n["at_most"])
+    ctx.fail(n["at_most"], path + ".at_most", "give 'at_least' or 'at_most', not both");
+  for (const auto& [key, b] : {std::pair<std::string, C::Bound>{"at_least", C::Bound::AtLeast},
+                               {"at_most", C::Bound::AtMost}})
+    if (n[key]) c.bound = b, c.limit = number(ctx, n[key], path + "." + key);
+  if (n["minimise"] && n["maximise"])
+    ctx.fail(n["maximise"], path + ".maximise", "give 'minimise' or 'maximise', not both");
+  for (const auto& [key, g] : {std::pair<std::string, C::Goal>{"minimise", C::Goal::Minimise},
+                               {"maximise", C::Goal::Maximise}})
+    if (n[key]) {
+      c.goal = g, c.weight = number(ctx, n[key], path + "." + key);
+      if (!(c.weight >= 0)) ctx.fail(n[key], path + "." + key, "the weight must be >= 0");
+    }
+  const int d = dof(motion);
+  for (const auto& [key, out] :
+       {std::pair<std::string, Wrench*>{"wrench", &c.wrench}, {"box", &c.box}})
+    if (n[key]) {
+      const auto v = numberList(ctx, n[key], path + "." + key, static_cast<size_t>(d));
+      *out = Eigen::Map<const Eigen::VectorXd>(v.data(), d);
+    }
+  if (const std::string e = c.validate(motion); !e.empty()) {
+    const YAML::Node at = n["index"];
+    ctx.fail(e.starts_with("unknown index") ? at : n,
+             e.starts_with("unknown index") ? path + ".index" : path, e);
+  }
+  return c;
+}
+
 template <class F>
 void forCables(RobotSpec& spec, int cable, F f) {
   if (cable >= 0) {
@@ -485,7 +645,8 @@ DesignFamily loadDesignFamilyFromString(const std::string& yaml, const std::stri
   }
   if (const YAML::Node t = root["task"]) {
     checkKeys(ctx, t, "task",
-              {"exercise", "alpha_lim", "alpha_lim_deg", "weights", "population", "generations"});
+              {"exercise", "alpha_lim", "alpha_lim_deg", "weights", "population", "generations",
+               "conditions"});
     if (t["exercise"]) f.task.exercise = text(ctx, t["exercise"], "task.exercise");
     unitValue(ctx, t, "task", "alpha_lim", false, true, f.task.alpha_lim);
     if (const YAML::Node w = t["weights"]) {
@@ -502,6 +663,22 @@ DesignFamily loadDesignFamilyFromString(const std::string& yaml, const std::stri
         if (v < 0 || v != std::floor(v)) ctx.fail(t[key], "task." + key, "expected a whole number");
         *out = static_cast<int>(v);
       }
+    if (const YAML::Node cs = t["conditions"]) {
+      if (!cs.IsSequence()) ctx.fail(cs, "task.conditions", "expected a list of conditions");
+      for (size_t k = 0; k < cs.size(); ++k) {
+        const std::string path = fmt::format("task.conditions[{}]", k);
+        TaskCondition c = readCondition(ctx, cs[k], path, f.base.motion);
+        if (c.domain == TaskCondition::Domain::Region) {
+          std::string e;
+          try {
+            e = c.region.validate(f.model(0.5 * (f.lowerBounds() + f.upperBounds())));
+          } catch (const Error&) {  // reported below as an invalid family
+          }
+          if (!e.empty()) ctx.fail(cs[k], path, "region: " + e);
+        }
+        f.task.conditions.push_back(std::move(c));
+      }
+    }
   }
   // The base robot itself must be a valid design at the mid-point of the bounds.
   try {

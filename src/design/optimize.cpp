@@ -37,7 +37,8 @@ struct TaskProblem {
   pagmo::vector_double fitness(const pagmo::vector_double& x) const {
     const Eigen::VectorXd p = Eigen::Map<const Eigen::VectorXd>(x.data(), std::ssize(x));
     const TaskEvaluation e = ev->evaluate(p);
-    const double pen = e.penalty_tension + e.penalty_angle + e.penalty_frame;
+    // The conditions' penalties enter every objective of (14); their terms only F (19).
+    const double pen = e.penalty_tension + e.penalty_angle + e.penalty_frame + e.penalty_conditions;
     if (multi) return {e.c1 + pen, e.c2 + pen, e.c3 + pen};  // (14)
     return {weightedObjective(e, weights)};                  // (19)
   }
@@ -223,7 +224,7 @@ std::string TaskOptimizeOptions::validate() const {
 
 double weightedObjective(const TaskEvaluation& e, const std::array<double, 3>& b) noexcept {
   return b[0] * e.c1 + b[1] * e.c2 + b[2] * e.c3 + e.penalty_tension + e.penalty_angle +
-         e.penalty_frame;  // (19)
+         e.penalty_frame + e.penalty_conditions + e.condition_terms;  // (19) and the conditions
 }
 
 TaskOptimizeResult optimizeTask(const TaskEvaluator& ev, const TaskOptimizeOptions& o) {

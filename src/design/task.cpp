@@ -160,6 +160,15 @@ TaskEvaluator::TaskEvaluator(DesignFamily family, TaskSamples samples, TaskOptio
   if (options_.external.size() != d)
     throw Error(fmt::format("task: external wrench has {} values, expected {}",
                             options_.external.size(), d));
+  if (options_.conditions.empty()) return;
+  const RobotModel mid = family_.model(0.5 * (family_.lowerBounds() + family_.upperBounds()));
+  for (size_t k = 0; k < options_.conditions.size(); ++k) {
+    const TaskCondition& c = options_.conditions[k];
+    std::string v = c.validate(samples_.motion);
+    if (v.empty() && c.domain == TaskCondition::Domain::Region) v = c.region.validate(mid);
+    if (!v.empty())
+      throw Error(fmt::format("task condition {} '{}': {}", k + 1, c.text(samples_.motion), v));
+  }
 }
 
 bool TaskEvaluator::fastPathApplies(const RobotModel& m) {
@@ -502,9 +511,22 @@ void TaskEvaluator::finish(const RobotModel& model, TaskEvaluation& e) const {
   e.penalty_tension = pen(e.tension_violations, e.points);
   e.penalty_angle = pen(e.angle_violations, e.points);
   e.penalty_frame = pen(e.frame_violations, nc);
+  // Task conditions, through the general kinematics on both paths.
+  e.conditions.clear();
+  e.penalty_conditions = e.condition_terms = 0;
+  e.condition_violations = 0;
+  for (const TaskCondition& c : options_.conditions) {
+    const ConditionResult r =
+        conditionResult(c, conditionValue(model, c, samples_.poses), psi, options_.graded_penalty);
+    e.penalty_conditions += r.penalty;
+    e.condition_terms += r.term;
+    if (!r.satisfied) ++e.condition_violations;
+    e.conditions.push_back(r);
+  }
   const auto& b = options_.weights;
   e.weighted = b[0] * e.c1 + b[1] * e.c2 + b[2] * e.c3;  // (19)
-  e.objective = e.weighted + e.penalty_tension + e.penalty_angle + e.penalty_frame;
+  e.objective = e.weighted + e.penalty_tension + e.penalty_angle + e.penalty_frame +
+                e.penalty_conditions + e.condition_terms;
 }
 
 }  // namespace cablekit

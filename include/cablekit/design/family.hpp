@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cablekit/design/conditions.hpp"
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/types.hpp"
 
@@ -72,6 +73,7 @@ struct FamilyTask {
   std::array<double, 3> weights{0.45, 0.45, 0.1};           ///< beta of (19).
   int population = 100;                                     ///< Table 1.
   int generations = 200;
+  std::vector<TaskCondition> conditions;  ///< Task conditions (`task.conditions`).
 };
 
 /// A design family (data/families/*.yaml): a base robot, fixed data, parameters, frame, edges.

@@ -7,6 +7,7 @@
 #include <vector>
 
 #include "cablekit/control/trajectory.hpp"
+#include "cablekit/design/conditions.hpp"
 #include "cablekit/design/family.hpp"
 #include "cablekit/dynamics/platform.hpp"
 #include "cablekit/model/robot_model.hpp"
@@ -45,6 +46,9 @@ struct TaskOptions {
   Wrench external;       ///< Constant external wrench on the platform (empty: none).
   /// L of (10) for J_h and K (m); <= 0: the platform radius max |B_i| (c / sqrt 2 for a square).
   double characteristic_length = 0.0;
+  /// Conditions on the analysis indices: constraints penalised like (15)-(17) and objective terms
+  /// added to F (19) (docs/task-design.md, "Task conditions").
+  std::vector<TaskCondition> conditions;
   /// Empty when valid, otherwise what is wrong.
   std::string validate() const;
 };
@@ -64,9 +68,9 @@ TaskSamples taskSamples(const Trajectory& trajectory);
 
 /// Constraint and criterion values of one design along the task.
 struct TaskEvaluation {
-  double objective = 0.0;                         ///< F of (19) with the penalties.
-  double weighted = 0.0;                          ///< sum beta_k C_k without penalties.
-  double c1 = 0.0, c2 = 0.0, c3 = 0.0;            ///< (11)-(13).
+  double objective = 0.0;               ///< F of (19) with the penalties and the conditions' terms.
+  double weighted = 0.0;                ///< sum beta_k C_k without penalties.
+  double c1 = 0.0, c2 = 0.0, c3 = 0.0;  ///< (11)-(13).
   double c1_bound = 0.0, c1_per_cable_max = 0.0;  ///< Both readings of (11).
   double penalty_tension = 0.0, penalty_angle = 0.0, penalty_frame = 0.0;  ///< (15)-(17).
   int points = 0;
@@ -82,10 +86,15 @@ struct TaskEvaluation {
   double max_frame_distance = 0.0;  ///< Largest distance of an exit from the frame boundary (m).
   double mean_stiffness_ratio = 0.0, mean_dexterity = 0.0;
   double min_stiffness_ratio = 0.0, min_dexterity = 0.0;
-  CableVector mean_tension, peak_tension;  ///< Per cable (N).
+  CableVector mean_tension, peak_tension;   ///< Per cable (N).
+  std::vector<ConditionResult> conditions;  ///< One per TaskOptions::conditions, in order.
+  double penalty_conditions = 0.0;          ///< Sum of the conditions' penalties.
+  double condition_terms = 0.0;             ///< Sum of the conditions' objective terms.
+  int condition_violations = 0;             ///< Conditions whose bound fails.
   /// Every constraint holds.
   bool feasible() const {
-    return tension_violations == 0 && angle_violations == 0 && frame_violations == 0;
+    return tension_violations == 0 && angle_violations == 0 && frame_violations == 0 &&
+           condition_violations == 0;
   }
 };
 
