@@ -140,27 +140,28 @@ std::string TaskCondition::validate(MotionPattern motion) const {
 std::string TaskCondition::text(MotionPattern motion) const {
   std::string s;
   if (goal != Goal::None)
-    s += fmt::format("{} {} ", goal == Goal::Minimise ? "minimise" : "maximise", weight);
+    s += fmt::format("{} {:.12g} ", goal == Goal::Minimise ? "minimise" : "maximise", weight);
   s += index;
   s += std::string(" ") + toString(reduction);
   if (reduction == Reduction::Measure && std::isfinite(threshold))
-    s += fmt::format(" above {}", threshold);
+    s += fmt::format(" above {:.12g}", threshold);
   if (bound != Bound::None)
-    s += fmt::format(" {} {}", bound == Bound::AtLeast ? ">=" : "<=", limit);
+    s += fmt::format(" {} {:.12g}", bound == Bound::AtLeast ? ">=" : "<=", limit);
   if (domain == Domain::Trajectory) return s + " along trajectory";
   const GridSpec& g = region;
   auto u = [&](int axis) { return isAngle(motion, axis) ? kDeg : 1.0; };
   switch (g.shape) {
     case RegionShape::Rectangle:
-      s += fmt::format(" over rect:{},{},{},{}", g.lo[0] / u(0), g.hi[0] / u(0), g.lo[1] / u(1),
-                       g.hi[1] / u(1));
+      s += fmt::format(" over rect:{:.12g},{:.12g},{:.12g},{:.12g}", g.lo[0] / u(0), g.hi[0] / u(0),
+                       g.lo[1] / u(1), g.hi[1] / u(1));
       break;
     case RegionShape::Box:
-      s += fmt::format(" over box:{},{},{},{},{},{}", g.lo[0] / u(0), g.hi[0] / u(0),
-                       g.lo[1] / u(1), g.hi[1] / u(1), g.lo[2] / u(2), g.hi[2] / u(2));
+      s += fmt::format(" over box:{:.12g},{:.12g},{:.12g},{:.12g},{:.12g},{:.12g}", g.lo[0] / u(0),
+                       g.hi[0] / u(0), g.lo[1] / u(1), g.hi[1] / u(1), g.lo[2] / u(2),
+                       g.hi[2] / u(2));
       break;
     case RegionShape::Circle:
-      s += fmt::format(" over circle:{},{},{}", g.centre[0], g.centre[1], g.radius);
+      s += fmt::format(" over circle:{:.12g},{:.12g},{:.12g}", g.centre[0], g.centre[1], g.radius);
       break;
   }
   s += fmt::format(" points:{}", g.points[0]);
@@ -170,8 +171,9 @@ std::string TaskCondition::text(MotionPattern motion) const {
                       : w.reduction == SweepReduction::Best ? "best"
                                                             : "mean";
     const int a = w.axes[0];
-    s += fmt::format(" sweep:{},{},{},{},{}", poseCoordinateNames(motion)[static_cast<size_t>(a)],
-                     w.lo[0] / u(a), w.hi[0] / u(a), w.points[0], red);
+    s += fmt::format(" sweep:{},{:.12g},{:.12g},{},{}",
+                     poseCoordinateNames(motion)[static_cast<size_t>(a)], w.lo[0] / u(a),
+                     w.hi[0] / u(a), w.points[0], red);
   }
   return s;
 }
