@@ -7,6 +7,7 @@
 #include <string>
 #include <vector>
 
+#include "cablekit/design/conditions.hpp"
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/types.hpp"
 
@@ -72,6 +73,7 @@ struct FamilyTask {
   std::array<double, 3> weights{0.45, 0.45, 0.1};           ///< beta of (19).
   int population = 100;                                     ///< Table 1.
   int generations = 200;
+  std::vector<TaskCondition> conditions;  ///< Task conditions (`task.conditions`).
 };
 
 /// A design family (data/families/*.yaml): a base robot, fixed data, parameters, frame, edges.
@@ -120,8 +122,5 @@ std::string familyDataDirectory();
 std::vector<std::string> builtinFamilyNames();
 /// Loads a built-in family name or, when it names a file or ends in .yaml, a path.
 DesignFamily loadDesignFamily(const std::string& nameOrPath);
-
-/// A robot as YAML text in the format of docs/robot-format.md (SI keys) that loadRobot reads back.
-std::string robotYaml(const RobotModel& model);
 
 }  // namespace cablekit
