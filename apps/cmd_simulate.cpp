@@ -25,6 +25,8 @@
 #include "cablekit/dynamics/sensors.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/error.hpp"
+#include "cablekit/kinematics/blocks.hpp"
+#include "cablekit/kinematics/inverse.hpp"
 #include "cablekit/model/load.hpp"
 #include "commands.hpp"
 #include "common.hpp"
@@ -223,6 +225,38 @@ json poseMeasures(const RobotModel& model, const Record& rec, const std::vector<
   return arr;
 }
 
+/// The largest angle between a cable leaving a moving block on a straight guide and the guide's
+/// normal, over the run: 0 when the block tracks the end-effector exactly (thesis 3.24).
+class BlockOrthogonality {
+ public:
+  explicit BlockOrthogonality(const RobotModel& m) : model_(m), kin_(m) {
+    for (int i = 0; i < m.numCables(); ++i) {
+      const int b = m.cable(i).exit.block;
+      if (b >= 0 && m.blocks()[static_cast<size_t>(b)].guide.type == Guide::Type::Line)
+        cables_.push_back(i);
+    }
+  }
+  bool active() const { return !cables_.empty(); }
+  void observe(const SimulatorState& s) {
+    if (cables_.empty() ||
+        inverseKinematics(model_, s.pose, s.block, kin_, kStructure) != KinematicsStatus::Ok)
+      return;
+    for (int i : cables_) {
+      const Vec3& dir =
+          model_.blocks()[static_cast<size_t>(model_.cable(i).exit.block)].guide.direction;
+      const double c = std::abs(kin_.unit_vectors.col(i).dot(dir));
+      max_ = std::max(max_, std::asin(std::min(1.0, c)));
+    }
+  }
+  double maxAngle() const { return max_; }
+
+ private:
+  const RobotModel& model_;
+  KinematicsData kin_;
+  std::vector<int> cables_;
+  double max_ = 0;
+};
+
 int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   const RobotModel model = simulatedRobot(a);
   const std::string exName = a.exercise.empty() ? defaultExercise(a.controller) : a.exercise;
@@ -275,6 +309,19 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   // wall experiment (tests/test_control_wall_experiment.cpp), which damps the cable-drum modes.
   so.cable_damping_time = a.controller == "joint" ? 1e-3 : 4e-2;
   so.viscous_friction = a.controller == "joint" ? 0.0 : 1e-4;
+  if (a.drive == "voltage") {
+    if (a.controller != "joint")
+      throw Error(
+          fmt::format("--drive voltage: only for --controller joint (got {})", a.controller));
+    so.dc_motor.supply_voltage = a.supply;
+    so.dc_motor.bridge_drop = a.bridge_drop;
+    if (const std::string bad = so.dc_motor.validate(); !bad.empty())
+      throw Error("--supply, --bridge-drop: " + bad);
+    if (!(a.current_limit > 0 && std::isfinite(a.current_limit)))
+      throw Error(fmt::format("--current-limit {}: must be > 0 (A)", a.current_limit));
+    if (a.pwm_bits < 0 || a.pwm_bits > 16)
+      throw Error(fmt::format("--pwm-bits {}: must be in [0, 16] (0: continuous)", a.pwm_bits));
+  }
   Simulator sim(model, so);
   RunOptions ro;
   ro.control_period = 1.0 / a.control_rate;
@@ -284,20 +331,24 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
         "physics steps (" +
         bad + ")");
 
+  const bool track = a.robot.blocks == "track";
+  if (track && model.numBlocks() == 0)
+    throw Error(fmt::format("--blocks track: robot {} has no moving blocks", model.name()));
+  TrajectoryState ref;
+  traj.evaluate(traj.startTime(), ref);
   SimSetup setup{a,
                  model,
                  traj,
                  exName,
                  *drives,
                  sim,
-                 readBlocks(model, a.robot.blocks),
+                 track ? trackingBlocks(model, ref.pose) : readBlocks(model, a.robot.blocks),
+                 track,
                  ro.control_period,
                  model.planeTilt(),
                  T};
   std::unique_ptr<SimController> ctl = makeController(setup);
-  TrajectoryState ref;
-  traj.evaluate(traj.startTime(), ref);
-  sim.reset(ref.pose, ctl->initialTensions(ref.pose));
+  sim.reset(ref.pose, ctl->initialTensions(ref.pose), setup.blocks);
   const double duration = a.duration > 0 ? a.duration : ctl->defaultDuration(T, a.repeat);
 
   // The multi-rate loop of Runner (run.hpp: sample, control, hold for the period), with the hand
@@ -331,6 +382,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   Pose reference;
   SimulatorStatus status = SimulatorStatus::Ok;
   long physicsSteps = 0, controlCycles = 0;
+  BlockOrthogonality blockAngle(model);
   const auto wall0 = std::chrono::steady_clock::now();
   for (size_t k = 0; k < cycles && status == SimulatorStatus::Ok; ++k) {
     sensors.sample(sim, in);
@@ -351,6 +403,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
     if (status != SimulatorStatus::Ok) break;
     const SimulatorState& s = sim.state();
     ctl->observe(sim, exerciseTime(s.time), reference);
+    blockAngle.observe(s);
     rec.t.push_back(s.time);
     rec.reference.push_back(reference);
     rec.simulated.push_back(s.pose);
@@ -429,6 +482,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
               {"max_tension_cable", model.cable(imax).name},
               {"min_tension", fmin},
               {"files", files}};
+    if (blockAngle.active()) j["block_cable_max_angle_deg"] = blockAngle.maxAngle() / kDeg;
     j.update(rep.json);
     printJson(j);
     return ok ? 0 : 1;
@@ -460,6 +514,9 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   }
   fmt::print("max tension {} N (cable {}); min tension {} N\n", num(fmax, 4),
              model.cable(imax).name, num(fmin, 4));
+  if (blockAngle.active())
+    fmt::print("cables on moving blocks: largest angle from the guide's normal {} deg (3.24)\n",
+               num(blockAngle.maxAngle() / kDeg, 4));
   for (const auto& l : rep.lines) fmt::print("{}\n", l);
   for (const auto& f : files) fmt::print("wrote {}\n", f);
   return ok ? 0 : 1;
@@ -474,7 +531,8 @@ void addSimulateCommands(CLI::App& app, int& rc) {
   addRobotArgs(c, a->robot, false);
   c->add_flag("--json", a->robot.json, "print one JSON document (keys in docs/simulate.md)");
   c->add_option("--blocks", a->robot.blocks,
-                "moving-block coordinates, comma separated (default: home)");
+                "moving-block coordinates, comma separated (default: home), or 'track': the "
+                "blocks follow the end-effector in position mode (thesis 3.24)");
   c->add_option("--exercise", a->exercise,
                 "built-in exercise name or exercise file (default: polygon_sophia3 for tunnel, "
                 "the 5.7 path wall_5_7 for wall)");
@@ -511,6 +569,18 @@ void addSimulateCommands(CLI::App& app, int& rc) {
       ->capture_default_str();
   c->add_option("--bandwidth", a->bandwidth, "joint PID bandwidth (rad/s)")->capture_default_str();
   c->add_option("--torque-limit", a->torque_limit, "motor torque limit of the PID (N m)")
+      ->capture_default_str();
+  c->add_option("--drive", a->drive,
+                "joint: torque (ideal torque drives) or voltage (DC gear-motors behind an "
+                "H-bridge, PWM duty from the torque command: CUBE2)")
+      ->check(CLI::IsMember({"torque", "voltage"}))
+      ->capture_default_str();
+  c->add_option("--supply", a->supply, "voltage: bridge supply (V)")->capture_default_str();
+  c->add_option("--bridge-drop", a->bridge_drop, "voltage: drop across the bridge (V)")
+      ->capture_default_str();
+  c->add_option("--current-limit", a->current_limit, "voltage: motor current limit (A)")
+      ->capture_default_str();
+  c->add_option("--pwm-bits", a->pwm_bits, "voltage: PWM resolution (bits, 0: continuous)")
       ->capture_default_str();
   // Force controllers (force, tunnel, wall).
   c->add_option("--scaling", a->scaling,

@@ -42,6 +42,11 @@ struct SimulateArgs {
   double bandwidth = 25.0;
   double torque_limit = 10.0;
   std::string feed_forward = "dynamic";
+  std::string drive = "torque";  ///< joint: torque, or voltage (DC gear-motors behind a bridge).
+  double supply = 12.0;          ///< voltage: bridge supply (V).
+  double bridge_drop = 2.0;      ///< voltage: drop across the bridge's switches (V), L298N.
+  double current_limit = 2.0;    ///< voltage: current the PID's torque is limited to (A).
+  int pwm_bits = 8;              ///< voltage: PWM resolution (bits; 0: continuous).
   // Force controllers.
   std::string scaling = "scale_about_base";
   std::string gravity_compensation = "on";
@@ -67,10 +72,11 @@ struct SimSetup {
   std::string exercise_name;
   const DriveMap& drives;
   Simulator& sim;
-  BlockVector blocks;
-  double dt = 1e-3;       ///< Control period (s).
-  double tilt = 0;        ///< The simulated table tilt (rad).
-  double cycle_time = 0;  ///< Duration of one exercise cycle (s).
+  BlockVector blocks;         ///< Fixed blocks, or the start of the tracking ones (track_blocks).
+  bool track_blocks = false;  ///< --blocks track: the blocks follow the end-effector (3.24).
+  double dt = 1e-3;           ///< Control period (s).
+  double tilt = 0;            ///< The simulated table tilt (rad).
+  double cycle_time = 0;      ///< Duration of one exercise cycle (s).
 };
 
 /// A pose the ISO 9283 measures compare: commanded pose `id` attained at control cycle `cycle`.

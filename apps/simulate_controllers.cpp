@@ -10,6 +10,7 @@
 #include <string>
 #include <vector>
 
+#include "cablekit/control/block_control.hpp"
 #include "cablekit/control/ellipse.hpp"
 #include "cablekit/control/exercises.hpp"
 #include "cablekit/control/force_control.hpp"
@@ -19,6 +20,7 @@
 #include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/hand.hpp"
 #include "cablekit/dynamics/platform.hpp"
+#include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/error.hpp"
 #include "format.hpp"
 #include "plot.hpp"
@@ -58,12 +60,59 @@ PoseEstimatorOptions estimatorOptions(const SimSetup& s) {
 
 using nlohmann::json;
 
+/// The moving pulley-blocks a controller uses: fixed (--blocks S, or home), or set by a
+/// BlockTracker from the pose every cycle and read back from the block sensors (--blocks track,
+/// thesis 3.24; position mode, the servo of SimulatorOptions::block_servo).
+class BlockAxes {
+ public:
+  explicit BlockAxes(const SimSetup& s)
+      : track_(s.track_blocks), tracker_(s.model, trackingOptions(s)), blocks_(s.blocks) {
+    tracker_.reset(s.blocks);
+  }
+  /// The blocks of the kinematics this cycle; with tracking, also the block set-points for the
+  /// pose x (out.block).
+  const BlockVector& cycle(const SensorReadings& in, const Pose& x, double dt,
+                           DriveCommand& out) noexcept {
+    if (!track_) return blocks_;
+    blocks_ = in.block;
+    if (tracker_.cycle(x, dt, out.block) == BlockStatus::AtLimit) ++at_limit_;
+    return blocks_;
+  }
+  /// The blocks of the last cycle.
+  const BlockVector& blocks() const noexcept { return blocks_; }
+  void report(Report& r) const {
+    r.json["blocks"] = track_ ? "track" : "fixed";
+    if (track_) {
+      r.json["block_at_limit_cycles"] = at_limit_;
+      r.lines.push_back(fmt::format(
+          "moving blocks: tracking the end-effector (3.24); set-points at a guide end in {} "
+          "cycles",
+          at_limit_));
+    }
+  }
+
+ private:
+  static BlockTrackingOptions trackingOptions(const SimSetup& s) {
+    BlockTrackingOptions o;
+    o.max_speed = s.sim.options().block_servo.max_speed;
+    return o;
+  }
+  bool track_;
+  BlockTracker tracker_;
+  BlockVector blocks_;
+  int at_limit_ = 0;
+};
+
 // ---------------------------------------------------------------------------------------------
 // Joint-space position control.
 
 class JointSim final : public SimController {
  public:
-  explicit JointSim(const SimSetup& s) : s_(s), ctl_(s.model, s.drives, options(s)) {}
+  explicit JointSim(const SimSetup& s)
+      : s_(s),
+        ctl_(s.model, s.drives, options(s)),
+        blocks_(s),
+        voltage_(s.args.drive == "voltage") {}
 
   CableVector initialTensions(const Pose&) override {
     s_.exercise.evaluate(s_.exercise.startTime(), ref_);
@@ -75,14 +124,27 @@ class JointSim final : public SimController {
   }
   void control(const SensorReadings& in, DriveCommand& out) noexcept override {
     s_.exercise.evaluate(exerciseTime(in.time), ref_, hint_);
+    const BlockVector& blocks = blocks_.cycle(in, ref_.pose, s_.dt, out);
     const JointControlStatus st =
-        ctl_.cycle(ref_, s_.blocks, s_.tilt, in.motor_angle, in.motor_speed, s_.dt, jc_);
+        ctl_.cycle(ref_, blocks, s_.tilt, in.motor_angle, in.motor_speed, s_.dt, jc_);
     if (st == JointControlStatus::Saturated) ++saturated_;
     if (st != JointControlStatus::Ok && st != JointControlStatus::Saturated) {
       if (faults_++ == 0) first_fault_ = st;
     }
-    out.mode = DriveMode::Torque;
-    out.value = jc_.torque;
+    if (!voltage_) {
+      out.mode = DriveMode::Torque;
+      out.value = jc_.torque;
+      return;
+    }
+    // DC gear-motors: the duty that gives the commanded torque at the measured speed, quantised.
+    out.mode = DriveMode::Voltage;
+    const DcMotor& dc = s_.sim.options().dc_motor;
+    const double levels = s_.args.pwm_bits > 0 ? std::ldexp(1.0, s_.args.pwm_bits) - 1 : 0.0;
+    for (Eigen::Index i = 0; i < jc_.torque.size(); ++i) {
+      const double d = dutyForTorque(dc, jc_.torque[i], in.motor_speed[i]);
+      out.value[i] = levels > 0 ? std::round(d * levels) / levels : d;
+      peak_duty_ = std::max(peak_duty_, std::abs(out.value[i]));
+    }
   }
   void observe(const Simulator&, double t, Pose& reference) override {
     s_.exercise.evaluate(t, now_, obs_hint_);
@@ -95,8 +157,17 @@ class JointSim final : public SimController {
     r.json["saturated_cycles"] = saturated_;
     r.json["controller_faults"] = faults_;
     if (faults_ > 0) r.json["first_controller_fault"] = toString(first_fault_);
-    r.lines.push_back(fmt::format("joint controller: {} feed-forward, bandwidth {} rad/s",
-                                  a.feed_forward, num(a.bandwidth)));
+    r.json["drive"] = a.drive;
+    r.lines.push_back(
+        fmt::format("joint controller: {} feed-forward, bandwidth {} rad/s, {} drives",
+                    a.feed_forward, num(a.bandwidth), a.drive));
+    if (voltage_) {
+      r.json["peak_duty"] = peak_duty_;
+      r.lines.push_back(fmt::format(
+          "voltage drives: supply {} V, bridge drop {} V, {} A, PWM {} bits; largest duty {}",
+          num(a.supply), num(a.bridge_drop), num(a.current_limit), a.pwm_bits, num(peak_duty_, 3)));
+    }
+    blocks_.report(r);
     r.lines.push_back(
         fmt::format("saturated control cycles {}; controller faults {}{}", saturated_, faults_,
                     faults_ > 0 ? fmt::format(" (first: {})", toString(first_fault_)) : ""));
@@ -122,6 +193,11 @@ class JointSim final : public SimController {
       g.kd = 2 * I * a.bandwidth;
       g.ki = g.kp * a.bandwidth / 10;
       g.output_limit = a.torque_limit;
+      if (a.drive == "voltage") {  // the torque of the current limit
+        const DcMotor& dc = s.sim.options().dc_motor;
+        g.output_limit =
+            std::min(g.output_limit, dc.gear_efficiency * dc.torque_constant * a.current_limit);
+      }
       jo.motor_gains.push_back(g);
     }
     return jo;
@@ -134,6 +210,9 @@ class JointSim final : public SimController {
 
   const SimSetup& s_;
   JointPositionController ctl_;
+  BlockAxes blocks_;
+  bool voltage_;
+  double peak_duty_ = 0;
   TrajectoryState ref_, now_;
   JointCommand jc_;
   int hint_ = 0, obs_hint_ = 0, saturated_ = 0, faults_ = 0;
@@ -163,7 +242,8 @@ class ForceSim : public SimController {
   ForceSim(const SimSetup& s, const ForceControlOptions& o)
       : s_(s),
         force_(s.model, s.drives, checked(s, o)),
-        estimator_(s.model, s.drives, estimatorOptions(s)) {}
+        estimator_(s.model, s.drives, estimatorOptions(s)),
+        blocks_(s) {}
 
   CableVector initialTensions(const Pose& start) override {
     x_ = start;
@@ -204,14 +284,15 @@ class ForceSim : public SimController {
     }
     return o;
   }
-  /// Estimates the pose from the encoders (kept when the estimate is not accepted).
-  void estimate(const SensorReadings& in) noexcept {
-    if (estimator_.estimate(in.motor_angle, cmd_.f, s_.blocks, x_) != ForwardStatus::Converged)
-      ++stale_;
+  /// Estimates the pose from the encoders (kept when the estimate is not accepted) and, with
+  /// --blocks track, sets the block set-points for it.
+  void estimate(const SensorReadings& in, DriveCommand& out) noexcept {
+    const BlockVector& s = blocks_.cycle(in, x_, s_.dt, out);
+    if (estimator_.estimate(in.motor_angle, cmd_.f, s, x_) != ForwardStatus::Converged) ++stale_;
   }
   /// Tensions and torques for the operational force F at the estimated pose.
   void command(const Wrench& F, const SensorReadings& in, DriveCommand& out) noexcept {
-    const ForceControlStatus st = force_.cycle(x_, s_.blocks, F, in.table_tilt, cmd_);
+    const ForceControlStatus st = force_.cycle(x_, blocks_.blocks(), F, in.table_tilt, cmd_);
     switch (st) {
       case ForceControlStatus::Ok:
         break;
@@ -240,6 +321,7 @@ class ForceSim : public SimController {
   }
   void forceReport(Report& r, bool& ok) const {
     const ForceControlOptions& o = force_.options();
+    blocks_.report(r);
     r.json["scaling"] = toString(o.saturation);
     r.json["gravity_compensation"] = o.gravity_compensation;
     r.json["f_min"] = force_.fMin().minCoeff();
@@ -267,6 +349,7 @@ class ForceSim : public SimController {
   const SimSetup& s_;
   ForceController force_;
   PoseEstimator estimator_;
+  BlockAxes blocks_;
   ForceCommand cmd_;
   Pose x_;
   int scaled_ = 0, clamped_ = 0, exceeded_ = 0, faults_ = 0, stale_ = 0;
@@ -302,7 +385,7 @@ class ForcePdSim final : public ForceSim {
     return ForceSim::initialTensions(start);
   }
   void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    estimate(in);
+    estimate(in, out);
     // Velocity: backward difference of the estimated pose, first-order low-pass.
     for (int i = 0; i < v_.size(); ++i) v_[i] += alpha_ * ((x_[i] - last_[i]) / s_.dt - v_[i]);
     last_ = x_;
@@ -404,7 +487,7 @@ class TunnelSim final : public ForceSim {
   }
   bool schedulesMeasures() const override { return true; }
   void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    estimate(in);
+    estimate(in, out);
     const Vec2 p(x_[0], x_[1]);
     if (task_ < 0) {
       task_ = 0;
@@ -557,7 +640,7 @@ class WallSim final : public ForceSim {
         ex_(wallExperiment(s.args)),
         stats_(force_.fMax().maxCoeff()) {}
   void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    estimate(in);
+    estimate(in, out);
     ex_.wall.evaluate(Vec2(x_[0], x_[1]), Vec2::Zero(), field_);
     command(planarForceWrench(s_.model.motion(), field_.force), in, out);
   }

@@ -85,6 +85,29 @@ TEST(CliSimulateWall, PenetrationOfACompliantHandIsTheSpringBalance) {
   EXPECT_LT(w["max_depth"].get<double>(), 0.5 * D);
 }
 
+TEST(CliSimulate, TrackingBlockKeepsTheLowerCableOrthogonalToItsGuide) {
+  // Sophia-3's lower block on the hexagon: at home the lower cable swings 20 deg off the guide's
+  // normal; tracking (3.24) in position mode keeps it within the servo's lag, bounded in
+  // tests/test_simulator_blocks.cpp by atan((v_x (T + T_c) + e_x) / l_min) = 0.238 deg.
+  for (const char* c : {"joint", "force"}) {
+    const std::string cmd =
+        std::string(
+            "simulate sophia3 --exercise polygon_sophia3 --duration 6 --json --controller ") +
+        c;
+    const auto home = runJson(cmd);
+    const auto track = runJson(cmd + " --blocks track");
+    EXPECT_GT(home["block_cable_max_angle_deg"].get<double>(), 10.0) << c;
+    EXPECT_LT(track["block_cable_max_angle_deg"].get<double>(), 0.3) << c;
+    EXPECT_EQ(track["blocks"], "track");
+    EXPECT_EQ(track["block_at_limit_cycles"].get<int>(), 0);
+    EXPECT_LT(track["tracking"]["position"]["max_absolute"].get<double>(), 1e-3) << c;
+    EXPECT_GT(track["min_tension"].get<double>(), 4.0) << c;  // taut (f_min 5 N up to dynamics)
+  }
+  const auto r = cablekit::test::run("simulate ennaiem --exercise ennaiem_figure8 --blocks track");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("no moving blocks"), std::string::npos) << r.out;
+}
+
 TEST(CliSimulateTunnel, GuidesAPassiveEndEffectorAroundThePolygon) {
   // No hand: the back of the tunnel drags the end-effector; each task ends with it on the
   // trailing side of the end circle, r from the target (up to the wall's compliance).
@@ -245,3 +268,29 @@ TEST(CliSimulate, BadControllerInputNamesTheOptionAndTheValue) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("--controller tunnel"), std::string::npos) << r.out;
 }
+
+namespace {
+
+TEST(CliSimulate, Cube2JointControlThroughVoltageDrives) {
+  // CUBE^2's DC gear-motors behind an L298N-like bridge (2 V drop, 2 A, 8-bit PWM), the duty from
+  // the torque command at the measured speed: the exercise is tracked as with ideal torque drives
+  // (library test Cube2Drive.*: cable-length error below twice lag + PWM step + encoder count,
+  // 0.43 mm), and the bridges do not saturate.
+  const std::string cmd = "simulate cube2 --exercise cube2_shoulder_flexion --duration 6 --json";
+  const auto t = runJson(cmd);
+  const auto v = runJson(cmd + " --drive voltage");
+  EXPECT_EQ(v["drive"], "voltage");
+  EXPECT_LT(v["peak_duty"].get<double>(), 1.0);
+  EXPECT_GT(v["peak_duty"].get<double>(), 0.05);
+  EXPECT_LT(v["tracking"]["position"]["max_absolute"].get<double>(), 0.43e-3);
+  EXPECT_LT(v["tracking"]["position"]["rms"].get<double>(),
+            2 * t["tracking"]["position"]["rms"].get<double>() + 0.05e-3);
+  auto r = run("simulate sophia3 --controller force --exercise polygon_sophia3 --drive voltage");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--drive voltage"), std::string::npos) << r.out;
+  r = run("simulate cube2 --exercise cube2_shoulder_flexion --drive voltage --pwm-bits 40");
+  EXPECT_NE(r.status, 0);
+  EXPECT_NE(r.out.find("--pwm-bits 40"), std::string::npos) << r.out;
+}
+
+}  // namespace
