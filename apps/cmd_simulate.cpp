@@ -351,26 +351,25 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   sim.reset(ref.pose, ctl->initialTensions(ref.pose), setup.blocks);
   const double duration = a.duration > 0 ? a.duration : ctl->defaultDuration(T, a.repeat);
 
-  // The multi-rate loop of Runner (run.hpp: sample, control, hold for the period), with the hand
-  // evaluated at every physics step; `follow` adds a spring-damper toward the exercise's pose.
-  Sensors sensors(model);
-  Hand scripted(model, handOptions(a, hand, model, ref.pose));
+  // The Runner (run.hpp): sample, control, hold for the period, the scripted hand at every physics
+  // step; `follow` adds the subject's spring-damper toward the exercise's moving pose.
+  Runner runner(sim, ro, SensorOptions{}, handOptions(a, hand, model, ref.pose));
   const bool follow = hand == "follow";
   const int n = model.numCables(), nt = translationDof(model.motion());
-  const int steps = static_cast<int>(std::lround(ro.control_period / so.time_step));
   const double t0 = traj.startTime();
   auto exerciseTime = [&](double t) {
     if (a.repeat > 1 && T > 0) t -= T * std::floor(t / T);
     return t0 + t;
   };
-  SensorReadings in;
-  sensors.sample(sim, in);
-  sensors.reset();
-  DriveCommand cmd;
-  cmd.value.setZero(n);
-  Wrench w = Wrench::Zero(model.dof());
   TrajectoryState guide;
   int guideHint = 0;
+  auto subject = [&](const SimulatorState& st, Wrench& w) {
+    if (!follow) return;
+    traj.evaluate(exerciseTime(st.time), guide, guideHint);
+    for (int i = 0; i < nt; ++i)
+      w[i] += a.hand_stiffness * (guide.pose[i] - st.pose[i]) - a.hand_damping * st.twist[i];
+  };
+  auto control = [&](const SensorReadings& in, DriveCommand& cmd) { ctl->control(in, cmd); };
 
   const std::vector<std::string> extraNames = ctl->extraColumns();
   Record rec;
@@ -380,39 +379,26 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   rec.extra.reserve(cycles * extraNames.size());
   std::vector<double> row;
   Pose reference;
-  SimulatorStatus status = SimulatorStatus::Ok;
-  long physicsSteps = 0, controlCycles = 0;
   BlockOrthogonality blockAngle(model);
   const auto wall0 = std::chrono::steady_clock::now();
-  for (size_t k = 0; k < cycles && status == SimulatorStatus::Ok; ++k) {
-    sensors.sample(sim, in);
-    ctl->control(in, cmd);
-    ++controlCycles;
-    for (int s = 0; s < steps; ++s) {
-      const SimulatorState& st = sim.state();
-      scripted.wrench(st.time, st.pose, st.twist, w);
-      if (follow) {
-        traj.evaluate(exerciseTime(st.time), guide, guideHint);
-        for (int i = 0; i < nt; ++i)
-          w[i] += a.hand_stiffness * (guide.pose[i] - st.pose[i]) - a.hand_damping * st.twist[i];
-      }
-      status = sim.step(cmd, w);
-      if (status != SimulatorStatus::Ok) break;
-      ++physicsSteps;
-    }
-    if (status != SimulatorStatus::Ok) break;
-    const SimulatorState& s = sim.state();
-    ctl->observe(sim, exerciseTime(s.time), reference);
-    blockAngle.observe(s);
-    rec.t.push_back(s.time);
-    rec.reference.push_back(reference);
-    rec.simulated.push_back(s.pose);
-    const CableVector& f = sim.outputs().tension;
-    for (int i = 0; i < n; ++i) rec.tension.push_back(f[i]);
-    row.clear();
-    ctl->extraValues(row);
-    rec.extra.insert(rec.extra.end(), row.begin(), row.end());
-  }
+  const RunResult res = runner.run(
+      duration, control,
+      [&](const Runner&) {
+        const SimulatorState& s = sim.state();
+        ctl->observe(sim, exerciseTime(s.time), reference);
+        blockAngle.observe(s);
+        rec.t.push_back(s.time);
+        rec.reference.push_back(reference);
+        rec.simulated.push_back(s.pose);
+        const CableVector& f = sim.outputs().tension;
+        for (int i = 0; i < n; ++i) rec.tension.push_back(f[i]);
+        row.clear();
+        ctl->extraValues(row);
+        rec.extra.insert(rec.extra.end(), row.begin(), row.end());
+      },
+      subject);
+  const SimulatorStatus status = res.status;
+  const long physicsSteps = res.physics_steps, controlCycles = res.control_cycles;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double simulated = sim.state().time;

@@ -36,14 +36,4 @@ Runner::Runner(Simulator& sim, RunOptions run, SensorOptions sensors, HandOption
   sensors_.reset();
 }
 
-SimulatorStatus Runner::hold() noexcept {
-  for (int k = 0; k < steps_per_cycle_; ++k) {
-    const SimulatorState& s = sim_.state();
-    hand_.wrench(s.time, s.pose, s.twist, w_hand_);
-    const SimulatorStatus st = sim_.step(applied_, w_hand_);
-    if (st != SimulatorStatus::Ok) return st;
-  }
-  return SimulatorStatus::Ok;
-}
-
 }  // namespace cablekit

@@ -43,11 +43,22 @@ class Runner {
   /// no block set-points: the blocks hold; write command.block to move them),
   /// then steps the physics control_period / h times holding the command.
   template <class Control>
-  SimulatorStatus cycle(Control&& control) noexcept;
+  SimulatorStatus cycle(Control&& control) noexcept {
+    return cycle(control, [](const SimulatorState&, Wrench&) {});
+  }
+  /// cycle() with extra(state, w) adding to the hand's wrench w at every physics step (e.g. a
+  /// subject whose target moves along the exercise); real-time if extra is.
+  template <class Control, class Extra>
+  SimulatorStatus cycle(Control&& control, Extra&& extra) noexcept;
   /// Runs round(duration / control_period) cycles, calling observe(*this) after each; stops at
   /// the first failing step.
   template <class Control, class Observe>
-  RunResult run(double duration, Control&& control, Observe&& observe) noexcept;
+  RunResult run(double duration, Control&& control, Observe&& observe) noexcept {
+    return run(duration, control, observe, [](const SimulatorState&, Wrench&) {});
+  }
+  /// run() with the extra wrench of cycle(control, extra).
+  template <class Control, class Observe, class Extra>
+  RunResult run(double duration, Control&& control, Observe&& observe, Extra&& extra) noexcept;
   /// run() without an observer.
   template <class Control>
   RunResult run(double duration, Control&& control) noexcept {
@@ -68,8 +79,10 @@ class Runner {
   Hand& hand() noexcept { return hand_; }
 
  private:
-  /// Steps the physics one control period with applied_ (the hand wrench at every step).
-  SimulatorStatus hold() noexcept;
+  /// Steps the physics one control period with applied_ (the hand wrench plus extra at every
+  /// step); counts the steps taken.
+  template <class Extra>
+  SimulatorStatus hold(Extra&& extra) noexcept;
 
   Simulator& sim_;
   RunOptions opt_;
@@ -79,28 +92,44 @@ class Runner {
   SensorReadings readings_;
   DriveCommand command_, applied_;
   Wrench w_hand_;
+  long steps_taken_ = 0;
 };
 
-template <class Control>
-SimulatorStatus Runner::cycle(Control&& control) noexcept {
+template <class Extra>
+SimulatorStatus Runner::hold(Extra&& extra) noexcept {
+  for (int k = 0; k < steps_per_cycle_; ++k) {
+    const SimulatorState& s = sim_.state();
+    hand_.wrench(s.time, s.pose, s.twist, w_hand_);
+    extra(s, w_hand_);
+    const SimulatorStatus st = sim_.step(applied_, w_hand_);
+    if (st != SimulatorStatus::Ok) return st;
+    ++steps_taken_;
+  }
+  return SimulatorStatus::Ok;
+}
+
+template <class Control, class Extra>
+SimulatorStatus Runner::cycle(Control&& control, Extra&& extra) noexcept {
   sensors_.sample(sim_, readings_);
   control(static_cast<const SensorReadings&>(readings_), command_);
   if (!opt_.delay_one_period) applied_ = command_;
-  const SimulatorStatus s = hold();
+  const SimulatorStatus s = hold(extra);
   if (opt_.delay_one_period) applied_ = command_;
   return s;
 }
 
-template <class Control, class Observe>
-RunResult Runner::run(double duration, Control&& control, Observe&& observe) noexcept {
+template <class Control, class Observe, class Extra>
+RunResult Runner::run(double duration, Control&& control, Observe&& observe,
+                      Extra&& extra) noexcept {
   RunResult r;
   const long cycles =
       std::isfinite(duration) && duration > 0 ? std::lround(duration / opt_.control_period) : 0;
+  const long steps0 = steps_taken_;
   for (long k = 0; k < cycles; ++k) {
-    r.status = cycle(control);
+    r.status = cycle(control, extra);
     ++r.control_cycles;
+    r.physics_steps = steps_taken_ - steps0;
     if (r.status != SimulatorStatus::Ok) break;
-    r.physics_steps += steps_per_cycle_;
     observe(static_cast<const Runner&>(*this));
   }
   return r;
