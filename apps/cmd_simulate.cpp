@@ -216,11 +216,12 @@ json poseMeasures(const RobotModel& model, const Record& rec, const std::vector<
       j["repeatability_angles"] = toJson(iso.repeatability_angles);
     }
     arr.push_back(j);
-    lines.push_back(fmt::format("  P{} {:<28} {:>3} {:>10} {:>10} {:>10} {:>10}", id,
-                                poseText(model, list.front()->commanded), iso.count,
-                                num(iso.accuracy * 1e3, 4), num(iso.repeatability * 1e3, 4),
-                                num(ax.repeatability.x() * 1e3, 4),
-                                num(ax.repeatability.y() * 1e3, 4)));
+    std::string perAxis;  // CUBE^2 eq. (12) per translation axis
+    for (int k = 0; k < std::min(translationDof(m), 3); ++k)
+      perAxis += fmt::format(" {:>10}", num(ax.repeatability[k] * 1e3, 4));
+    lines.push_back(fmt::format(
+        "  P{} {:<28} {:>3} {:>10} {:>10}{}", id, poseText(model, list.front()->commanded),
+        iso.count, num(iso.accuracy * 1e3, 4), num(iso.repeatability * 1e3, 4), perAxis));
   }
   return arr;
 }
@@ -491,9 +492,10 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
                num(te.orientation.standard_deviation / kDeg, 4),
                num(te.orientation.max_absolute / kDeg, 4));
   if (!isoLines.empty()) {
-    fmt::print(
-        "ISO 9283 (mm)   commanded                      n         AP         RP   "
-        "CUBE2 Rx   CUBE2 Ry\n");
+    const int nt = std::min(translationDof(model.motion()), 3);
+    fmt::print("ISO 9283 (mm)   commanded                      n         AP         RP{}{}{}\n",
+               nt > 0 ? "   CUBE2 Rx" : "", nt > 1 ? "   CUBE2 Ry" : "",
+               nt > 2 ? "   CUBE2 Rz" : "");
     for (const auto& l : isoLines) fmt::print("{}\n", l);
   } else if (a.repeat < 2) {
     fmt::print("ISO 9283 AP/RP: run --repeat N (N >= 2) cycles to measure them\n");
