@@ -777,6 +777,25 @@ int cmdTask(const TaskArgs& a) {
           linePlot({*ser}, dir + stem, o);
           files.push_back(dir + stem + ".png"), files.push_back(dir + stem + ".svg");
         }
+        // Fig. 7 (last panel): histogram of each criterion over the front, 50 bins on [0, 1].
+        constexpr int kBins = 50;
+        std::vector<LineSeries> hist;
+        for (int k = 0; k < 3; ++k) {
+          LineSeries h{fmt::format("C{}", k + 1), {}, std::vector<double>(kBins, 0.0), "boxes"};
+          for (int b = 0; b < kBins; ++b) h.x.push_back((b + 0.5) / kBins);
+          for (int i : front.front) {
+            const int b =
+                std::clamp(static_cast<int>(front.objectives(i, k) * kBins), 0, kBins - 1);
+            h.y[static_cast<size_t>(b)] += 1;
+          }
+          hist.push_back(std::move(h));
+        }
+        o.title = "Fig. 7: histograms of the criteria over the Pareto front";
+        o.xlabel = "criterion value";
+        o.ylabel = "designs";
+        o.xrange = {0, 1};
+        linePlot(hist, dir + "fig7_histograms", o);
+        files.push_back(dir + "fig7_histograms.png"), files.push_back(dir + "fig7_histograms.svg");
       }
     }
     if (!map.empty()) {

@@ -178,6 +178,8 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
       style = fmt::format("with points pt 3 ps 2.5 lw 2 lc rgb '{}'", c);
     else if (l.style == "dashed")
       style = fmt::format("with lines dt 2 lw 2 lc rgb '{}'", c);
+    else if (l.style == "boxes")
+      style = fmt::format("with boxes fs transparent solid 0.5 lc rgb '{}'", c);
     else
       style = fmt::format("with lines lw 2 lc rgb '{}'", c);
     s << (i ? ", " : "") << gnuplotQuoted(dat) << " index " << i << " using 1:2 " << style

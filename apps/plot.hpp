@@ -47,7 +47,8 @@ struct LineSeries {
   std::string title;      ///< Legend entry.
   std::vector<double> x;  ///< Abscissae.
   std::vector<double> y;  ///< Ordinates, one per abscissa.
-  /// gnuplot style: "lines", "dashed" (dashed lines), "points" (open circles) or "asterisk".
+  /// gnuplot style: "lines", "dashed" (dashed lines), "points" (open circles), "asterisk" or
+  /// "boxes" (bars centred on x, e.g. a histogram).
   std::string style = "lines";
 };
 

@@ -49,7 +49,8 @@ TEST(CliDesignTask, TinyRunWritesARobotTheReportAndTheFigures) {
                         "profile.csv", "fig9a_tensions.svg", "fig9bc_stiffness_dexterity.png",
                         "pareto.csv", "weight_map.csv", "fig8d_F.png"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
-  for (const char* f : {"fig6_pareto.png", "fig6_pareto.svg", "fig8a_C1.svg"})
+  for (const char* f :
+       {"fig6_pareto.png", "fig6_pareto.svg", "fig7_histograms.png", "fig8a_C1.svg"})
     EXPECT_TRUE(std::filesystem::exists(dir + "/" + f)) << f;
   // The design is a robot the other commands accept, with the optimised pulleys.
   const CliRun show = run("show " + dir + "/design.yaml --json", false);
