@@ -154,31 +154,36 @@ double Simulator::elasticTension(int i, double l, double l0, double& k) const no
   const double ea = effectiveEa(i);
   const double ks = c.spring && c.spring->stiffness > 0 ? c.spring->stiffness : 0.0;
   const double soft = ks > 0 ? 1.0 / ks : 0.0;  // spring compliance
-  double f;
   if (!(l0 > 0)) {
     k = cableStiffness(i, l0);
     return k * e;  // degenerate rest length: the linear law
   }
-  if (!std::isfinite(ea)) {
-    f = ks * e;  // a rigid cable in series with a spring
-  } else if (ks == 0) {
-    f = ea * std::log((l - spring_l0_[i]) / l0);  // (5.20): f = EA ln(l/l0)
-  } else {
-    // g(f) = l0 exp(f/EA) + f/k_s - (l - L0) is increasing and convex, and g >= 0 at the
-    // small-strain root e / (l0/EA + 1/k_s): Newton from there falls monotonically onto the root.
-    f = e / (l0 / ea + soft);
-    const double target = l - spring_l0_[i];
-    for (int it = 0; it < 20; ++it) {
-      const double stretched = l0 * std::exp(f / ea);
-      const double g = stretched + f * soft - target;
-      const double df = g / (stretched / ea + soft);
-      f -= df;
-      if (std::abs(df) <= 1e-15 * std::abs(f)) break;
-    }
+  if (!std::isfinite(ea)) {  // a rigid cable in series with a spring
+    k = ks > 0 ? ks : cableStiffness(i, l0);
+    return ks * e;
+  }
+  const double target = l - spring_l0_[i];
+  if (ks == 0) {
+    // (5.20): f = EA ln(l/l0); dl/df = l0 exp(f/EA) / EA = l / EA, so k = EA / l (no exp).
+    k = ea / target;
+    return std::max(ea * std::log(target / l0), 0.0);
+  }
+  // g(f) = l0 exp(f/EA) + f/k_s - (l - L0) is increasing and convex, and g >= 0 at the
+  // small-strain root e / (l0/EA + 1/k_s): Newton from there falls monotonically onto the root.
+  // The compliance dl/df = l0 exp(f/EA) / EA + 1/k_s is taken at the last iterate (its error is
+  // below the convergence tolerance).
+  double f = e / (l0 / ea + soft), stretched = l0;
+  for (int it = 0; it < 20; ++it) {
+    stretched = l0 * std::exp(f / ea);
+    const double g = stretched + f * soft - target;
+    const double df = g / (stretched / ea + soft);
+    f -= df;
+    // Quadratic convergence from a start within the strain squared: 2-3 iterations; a relative
+    // 1e-15 may never be met at round-off, 1e-13 N per N is far below any tension resolution.
+    if (std::abs(df) <= 1e-13 * (std::abs(f) + 1.0)) break;
   }
   f = std::max(f, 0.0);
-  const double cable = std::isfinite(ea) ? l0 * std::exp(f / ea) / ea : 0.0;
-  k = cable + soft > 0 ? 1.0 / (cable + soft) : cableStiffness(i, l0);
+  k = 1.0 / (stretched / ea + soft);
   return f;
 }
 
@@ -261,14 +266,16 @@ bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
   const int n = model_.numCables();
   out.tension.setZero(n), out.stretch.setZero(n), out.length.setZero(n), out.stiffness.setZero(n);
   out.cable_wrench.setZero(model_.dof());
-  if (inverseKinematics(model_, s.pose, s.block, kin, block_rates_ ? kAll : kStructure) !=
+  // The block Jacobian only for moving blocks (the damping's block term below).
+  const bool moving = block_rates_ && s.block_speed.size() > 0 && !s.block_speed.isZero(0.0);
+  if (inverseKinematics(model_, s.pose, s.block, kin, moving ? kAll : kStructure) !=
       KinematicsStatus::Ok)
     return false;
   // Cable length rates l' = -A^T xi + (dl/ds) s' (u points from the platform to the frame); only
   // the damping uses them.
   CableVector ldot(n);
   ldot.noalias() = -(kin.A.transpose() * s.twist);
-  if (block_rates_) ldot.noalias() += kin.Jb * s.block_speed;
+  if (moving) ldot.noalias() += kin.Jb * s.block_speed;
   for (int i = 0; i < n; ++i) {
     const Winch& w = winch_[static_cast<size_t>(i)];
     const double l0 = restLength(i, s.motor_angle[i]);
