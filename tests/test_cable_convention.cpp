@@ -114,10 +114,10 @@ TEST(CableConvention, SimulatorTensionLawIsTheInverseOfTotalLength) {
   Simulator sim(m);
   for (int i = 0; i < 3; ++i) {
     const double l0 = 0.4;
-    for (const double f : {1.0, 30.0, 100.0}) {
+    for (const double f : {1.0, 30.0, 100.0, 180.0, 250.0}) {  // strains 0.05 % to 13.6 %
       const double l = totalLength(m.cable(i), l0, f);
       double k = 0;
-      EXPECT_NEAR(sim.elasticTension(i, l, l0, k), f, 1e-9 * f) << i;
+      EXPECT_NEAR(sim.elasticTension(i, l, l0, k), f, 1e-12 * f) << i << " " << f;
       // k = dl/df inverted, against a central difference of totalLength.
       const double df = 1e-3;
       const double dl = totalLength(m.cable(i), l0, f + df) - totalLength(m.cable(i), l0, f - df);

@@ -146,6 +146,19 @@ double Simulator::cableStiffness(int i, double l0) const noexcept {
   return compliance > 0 ? 1.0 / compliance : opt_.rigid_cable_ea / 1e-3;
 }
 
+namespace {
+
+/// ln(1 + x) for x >= 0: for the strains of cables (x <= 0.1) by 2 atanh(z), z = x / (2 + x)
+/// <= 0.048, to z^11 (the first term left out is below 1e-17 of the sum), else std::log1p.
+inline double log1pSmall(double x) noexcept {
+  if (!(x <= 0.1)) return std::log1p(x);
+  const double z = x / (2.0 + x), z2 = z * z;
+  return 2.0 * z *
+         (1.0 + z2 * (1.0 / 3 + z2 * (1.0 / 5 + z2 * (1.0 / 7 + z2 * (1.0 / 9 + z2 / 11)))));
+}
+
+}  // namespace
+
 double Simulator::elasticTension(int i, double l, double l0, double& k) const noexcept {
   const Cable& c = model_.cable(i);
   const double e = l - l0 - spring_l0_[i];
@@ -166,7 +179,7 @@ double Simulator::elasticTension(int i, double l, double l0, double& k) const no
   if (ks == 0) {
     // (5.20): f = EA ln(l/l0); dl/df = l0 exp(f/EA) / EA = l / EA, so k = EA / l (no exp).
     k = ea / target;
-    return std::max(ea * std::log(target / l0), 0.0);
+    return ea * log1pSmall(e / l0);
   }
   // g(f) = l0 exp(f/EA) + f/k_s - (l - L0) is increasing and convex, and g >= 0 at the
   // small-strain root e / (l0/EA + 1/k_s): Newton from there falls monotonically onto the root.
