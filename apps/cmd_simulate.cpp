@@ -357,16 +357,11 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   Runner runner(sim, ro, SensorOptions{}, handOptions(a, hand, model, ref.pose));
   const bool follow = hand == "follow";
   const int n = model.numCables(), nt = translationDof(model.motion());
-  const double t0 = traj.startTime();
-  auto exerciseTime = [&](double t) {
-    if (a.repeat > 1 && T > 0) t -= T * std::floor(t / T);
-    return t0 + t;
-  };
   TrajectoryState guide;
   int guideHint = 0;
   auto subject = [&](const SimulatorState& st, Wrench& w) {
     if (!follow) return;
-    traj.evaluate(exerciseTime(st.time), guide, guideHint);
+    traj.evaluate(setup.exerciseTime(st.time), guide, guideHint);
     for (int i = 0; i < nt; ++i)
       w[i] += a.hand_stiffness * (guide.pose[i] - st.pose[i]) - a.hand_damping * st.twist[i];
   };
@@ -386,7 +381,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
       duration, control,
       [&](const Runner&) {
         const SimulatorState& s = sim.state();
-        ctl->observe(sim, exerciseTime(s.time), reference);
+        ctl->observe(sim, setup.exerciseTime(s.time), reference);
         blockAngle.observe(s);
         rec.t.push_back(s.time);
         rec.reference.push_back(reference);
@@ -421,7 +416,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
     const std::vector<int> knots = restKnots(traj);
     for (int c = 0; c < a.repeat; ++c)
       for (size_t j = 0; j < knots.size(); ++j) {
-        const double t = c * T + traj.times()[static_cast<size_t>(knots[j])] - t0;
+        const double t = c * T + traj.times()[static_cast<size_t>(knots[j])] - traj.startTime();
         const long idx = std::lround(t / ro.control_period) - 1;  // row k is at (k + 1) T_c
         if (idx >= 0 && static_cast<size_t>(idx) < rec.t.size())
           events.push_back({static_cast<int>(j) + 1, idx, traj.poses().col(knots[j])});

@@ -248,14 +248,9 @@ void valueMap(const std::vector<double>& x, const std::vector<double>& y,
 void scatter3(const std::vector<std::array<double, 3>>& points, const std::string& stem,
               const Scatter3Options& o) {
   if (points.empty()) throw Error("3-D scatter: no points to draw");
-  std::array<double, 3> lo{}, hi{};
-  for (int c = 0; c < 3; ++c) {
-    lo[static_cast<size_t>(c)] = hi[static_cast<size_t>(c)] =
-        points.front()[static_cast<size_t>(c)];
-    for (const auto& p : points)
-      lo[static_cast<size_t>(c)] = std::min(lo[static_cast<size_t>(c)], p[static_cast<size_t>(c)]),
-      hi[static_cast<size_t>(c)] = std::max(hi[static_cast<size_t>(c)], p[static_cast<size_t>(c)]);
-  }
+  std::array<double, 3> lo = points.front(), hi = points.front();
+  for (const auto& p : points)
+    for (size_t c = 0; c < 3; ++c) lo[c] = std::min(lo[c], p[c]), hi[c] = std::max(hi[c], p[c]);
   // Each axis padded by 5 % (at least 1e-3); the shadows lie on the low x, high y and low z planes.
   for (size_t c = 0; c < 3; ++c) {
     const double pad = std::max(0.05 * (hi[c] - lo[c]), 1e-3);

@@ -3,6 +3,7 @@
 // controller (simulate_controllers.cpp) implements for the common loop of cmd_simulate.cpp.
 #pragma once
 
+#include <cmath>
 #include <limits>
 #include <memory>
 #include <nlohmann/json.hpp>
@@ -77,6 +78,12 @@ struct SimSetup {
   double dt = 1e-3;           ///< Control period (s).
   double tilt = 0;            ///< The simulated table tilt (rad).
   double cycle_time = 0;      ///< Duration of one exercise cycle (s).
+  /// The exercise's time at simulated time t: t from its start, wrapped into one cycle with
+  /// --repeat.
+  double exerciseTime(double t) const noexcept {
+    if (args.repeat > 1 && cycle_time > 0) t -= cycle_time * std::floor(t / cycle_time);
+    return exercise.startTime() + t;
+  }
 };
 
 /// A pose the ISO 9283 measures compare: commanded pose `id` attained at control cycle `cycle`.

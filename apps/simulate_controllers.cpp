@@ -123,7 +123,7 @@ class JointSim final : public SimController {
     return jc_.f_ff;
   }
   void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    s_.exercise.evaluate(exerciseTime(in.time), ref_, hint_);
+    s_.exercise.evaluate(s_.exerciseTime(in.time), ref_, hint_);
     const BlockVector& blocks = blocks_.cycle(in, ref_.pose, s_.dt, out);
     const JointControlStatus st =
         ctl_.cycle(ref_, blocks, s_.tilt, in.motor_angle, in.motor_speed, s_.dt, jc_);
@@ -201,11 +201,6 @@ class JointSim final : public SimController {
       jo.motor_gains.push_back(g);
     }
     return jo;
-  }
-  double exerciseTime(double t) const noexcept {
-    const double T = s_.cycle_time;
-    if (s_.args.repeat > 1 && T > 0) t -= T * std::floor(t / T);
-    return s_.exercise.startTime() + t;
   }
 
   const SimSetup& s_;
@@ -389,7 +384,7 @@ class ForcePdSim final : public ForceSim {
     // Velocity: backward difference of the estimated pose, first-order low-pass.
     for (int i = 0; i < v_.size(); ++i) v_[i] += alpha_ * ((x_[i] - last_[i]) / s_.dt - v_[i]);
     last_ = x_;
-    s_.exercise.evaluate(exerciseTime(in.time), ref_, hint_);
+    s_.exercise.evaluate(s_.exerciseTime(in.time), ref_, hint_);
     poseError(s_.model.motion(), ref_.pose, x_, e_);
     const int nt = translationDof(s_.model.motion());
     for (int i = 0; i < F_.size(); ++i) {
@@ -422,11 +417,6 @@ class ForcePdSim final : public ForceSim {
 
  private:
   static constexpr double kRotational = 1e-2;  // rotations: stiffness x (0.1 m)^2
-  double exerciseTime(double t) const noexcept {
-    const double T = s_.cycle_time;
-    if (s_.args.repeat > 1 && T > 0) t -= T * std::floor(t / T);
-    return s_.exercise.startTime() + t;
-  }
   double kp_ = 0, kd_ = 0, alpha_ = 1;
   Pose v_, last_;
   Twist e_;

@@ -273,9 +273,10 @@ namespace {
 
 TEST(CliSimulate, Cube2JointControlThroughVoltageDrives) {
   // CUBE^2's DC gear-motors behind an L298N-like bridge (2 V drop, 2 A, 8-bit PWM), the duty from
-  // the torque command at the measured speed: the exercise is tracked as with ideal torque drives
-  // (library test Cube2Drive.*: cable-length error below twice lag + PWM step + encoder count,
-  // 0.43 mm), and the bridges do not saturate.
+  // the torque command at the measured speed: the exercise is tracked about as with ideal torque
+  // drives, and the bridges do not saturate. The end-effector bound 0.43 mm borrows the library
+  // test's cable-length bound (Cube2Drive.*: twice lag + PWM step + encoder count) as a loose one
+  // (measured 0.24 mm); the RMS is held to twice the torque drives' plus 0.05 mm.
   const std::string cmd = "simulate cube2 --exercise cube2_shoulder_flexion --duration 6 --json";
   const auto t = runJson(cmd);
   const auto v = runJson(cmd + " --drive voltage");

@@ -87,13 +87,9 @@ TEST(PoseIndices, AgreeWithDirectCallsOfTheIndicesAndStatics) {
       EXPECT_EQ(d, direct) << name;
       clo.f(m, x, k, &d);
       EXPECT_EQ(d == 1.0, wrenchClosure(k.A).closed()) << name;
+      // The angle index wraps smallestCablePlatformAngle (checked against Ennaiem (9) below);
+      // here only that it is undefined off the plane.
       ang.f(m, x, k, &d);
-      const double hull = smallestCablePlatformAngle(m, k) / kDeg;
-      if (std::isnan(hull)) {
-        EXPECT_TRUE(std::isnan(d)) << name;
-      } else {
-        EXPECT_EQ(d, hull) << name;
-      }
       if (!isPlanar(m.motion())) {
         EXPECT_TRUE(std::isnan(d)) << name;
       }
@@ -186,10 +182,10 @@ TEST(TaskConditions, RegionMeasureIsRegionMeasureOfEvaluateGrid) {
   EXPECT_EQ(c.region.sweep.points[0], 5);
   EXPECT_NEAR(c.region.sweep.hi[0], 20 * kDeg, 1e-15);
   EXPECT_EQ(c.region.sweep.reduction, SweepReduction::Worst);
-  // The measure of the swept closure is at most the measure at theta = 0 alone.
+  // The sweep is used: the worst of the orientations loses area against theta = 0 alone.
   TaskCondition flat = c;
   flat.region.sweep = Sweep{};
-  EXPECT_LE(e.conditions[0].value, conditionValue(m, flat, {}));
+  EXPECT_LT(e.conditions[0].value, conditionValue(m, flat, {}));
 }
 
 TEST(TaskConditions, PenaltiesAndTermsEnterFAsDocumented) {
@@ -211,7 +207,6 @@ TEST(TaskConditions, PenaltiesAndTermsEnterFAsDocumented) {
   // Violated by 20 %: psi (1 + 0.2 / 1.2) graded, psi flat.
   const double limit = 1.2 * v;
   for (const bool graded : {true, false}) {
-    TaskOptions o;
     const TaskEvaluation b0 = evaluatorWith({}, graded).evaluate(m);
     const TaskEvaluation e =
         evaluatorWith({parse(fmt::format("iF >= {} along trajectory", limit))}, graded).evaluate(m);
@@ -272,12 +267,16 @@ TEST(TaskConditions, PsoWithABindingConditionReturnsADesignThatSatisfiesIt) {
   n.algorithm = TaskAlgorithm::NSGA2;
   n.generations = 2;
   const TaskOptimizeResult f = optimizeTask(ev, n);
+  int penalised = 0;
   for (Eigen::Index i = 0; i < f.population.rows(); ++i) {
     const TaskEvaluation e = ev.evaluate(Eigen::VectorXd(f.population.row(i).transpose()));
     const double pen = e.penalty_tension + e.penalty_angle + e.penalty_frame + e.penalty_conditions;
     EXPECT_NEAR(f.objectives(i, 0), e.c1 + pen, 1e-12);
+    EXPECT_NEAR(f.objectives(i, 1), e.c2 + pen, 1e-12);
     EXPECT_NEAR(f.objectives(i, 2), e.c3 + pen, 1e-12);
+    if (e.penalty_conditions > 0) ++penalised;
   }
+  EXPECT_GT(penalised, 0);  // some individual violates the condition, so its penalty is seen
 }
 
 TEST(TaskConditions, GrammarRoundTripsAndNamesTheBadToken) {

@@ -108,14 +108,7 @@ const char* toString(TaskCondition::Reduction r) {
 }
 
 std::string TaskCondition::validate(MotionPattern motion) const {
-  const auto& names = poseIndexNames();
-  if (std::find(names.begin(), names.end(), index) == names.end()) {
-    try {
-      (void)poseIndex(index, {});
-    } catch (const Error& e) {
-      return e.what();
-    }
-  }
+  if (std::string why = unknownPoseIndex(index); !why.empty()) return why;
   if (bound == Bound::None && goal == Goal::None)
     return "a condition needs a bound (>= or <=) or a goal (minimise or maximise)";
   if (bound != Bound::None && !std::isfinite(limit)) return "the bound must be finite";
@@ -208,17 +201,8 @@ TaskCondition parseTaskCondition(const std::string& text, MotionPattern motion) 
     if (!(c.weight >= 0)) fail(i - 1, "the weight must be >= 0");
   }
   if (i >= tok.size()) fail(i, "expected an index name");
-  {
-    const auto& names = poseIndexNames();
-    if (std::find(names.begin(), names.end(), tok[i]) == names.end()) {
-      try {
-        (void)poseIndex(tok[i], {});
-      } catch (const Error& e) {
-        fail(i, e.what());
-      }
-    }
-    c.index = tok[i++];
-  }
+  if (const std::string why = unknownPoseIndex(tok[i]); !why.empty()) fail(i, why);
+  c.index = tok[i++];
   if (i < tok.size()) {
     const std::string& r = tok[i];
     using R = TaskCondition::Reduction;

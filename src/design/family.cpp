@@ -16,6 +16,7 @@
 #include "../model/yaml_context.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/model/load.hpp"
+#include "cablekit/workspace/pose_indices.hpp"
 
 namespace cablekit {
 
@@ -351,11 +352,9 @@ TaskCondition readCondition(const Ctx& ctx, const YAML::Node& n, const std::stri
       const auto v = numberList(ctx, n[key], path + "." + key, static_cast<size_t>(d));
       *out = Eigen::Map<const Eigen::VectorXd>(v.data(), d);
     }
-  if (const std::string e = c.validate(motion); !e.empty()) {
-    const YAML::Node at = n["index"];
-    ctx.fail(e.starts_with("unknown index") ? at : n,
-             e.starts_with("unknown index") ? path + ".index" : path, e);
-  }
+  if (const std::string e = unknownPoseIndex(c.index); !e.empty())
+    ctx.fail(n["index"], path + ".index", e);
+  if (const std::string e = c.validate(motion); !e.empty()) ctx.fail(n, path, e);
   return c;
 }
 

@@ -1,6 +1,8 @@
 // The named pose indices (include/cablekit/workspace/pose_indices.hpp).
 #include "cablekit/workspace/pose_indices.hpp"
 
+#include <algorithm>
+
 #include <fmt/format.h>
 
 #include <cmath>
@@ -119,12 +121,18 @@ std::vector<PoseIndex> poseIndices(const PoseIndexSettings& s) {
   };
 }
 
+std::string unknownPoseIndex(const std::string& name) {
+  const auto& names = poseIndexNames();
+  if (std::find(names.begin(), names.end(), name) != names.end()) return {};
+  return fmt::format("unknown index '{}' (did you mean '{}'?); available: {}", name,
+                     closestName(name, names), fmt::join(names, ", "));
+}
+
 PoseIndex poseIndex(const std::string& name, const PoseIndexSettings& s) {
+  if (const std::string why = unknownPoseIndex(name); !why.empty()) throw Error(why);
   for (PoseIndex& p : poseIndices(s))
     if (p.name == name) return std::move(p);
-  const auto& names = poseIndexNames();
-  throw Error(fmt::format("unknown index '{}' (did you mean '{}'?); available: {}", name,
-                          closestName(name, names), fmt::join(names, ", ")));
+  throw Error("pose index '" + name + "' is listed but not built");  // unreachable
 }
 
 }  // namespace cablekit

@@ -32,6 +32,8 @@ struct PoseIndex {
 const std::vector<std::string>& poseIndexNames();
 /// Every pose index with these settings (the settings are copied into the functions).
 std::vector<PoseIndex> poseIndices(const PoseIndexSettings& settings);
+/// Empty when name is a pose index, otherwise the error naming the closest valid name.
+std::string unknownPoseIndex(const std::string& name);
 /// The pose index called name; throws cablekit::Error naming the closest valid name.
 PoseIndex poseIndex(const std::string& name, const PoseIndexSettings& settings);
 
