@@ -221,17 +221,14 @@ FaultInjection parseInjection(const std::string& text, const RobotModel& model) 
 }
 
 /// Tensions that hold the pose at rest (minimum norm, the device's bounds).
-CableVector restTensions(const RobotModel& model, const Pose& x) {
-  KinematicsData kin(model);
-  if (inverseKinematics(model, x, model.homeBlocks(), kin, kStructure) != KinematicsStatus::Ok)
-    throw Error("--start: inverse kinematics fails at the start pose");
-  Wrench w;
-  gravityCompensation(model, x, model.planeTilt(), w);
-  MinimumNormResult r;
-  minimumNormTensions(kin.A, w, model.device().limits.f_min, model.device().limits.f_max,
-                      TensionOptions{}, r);
-  if (!r.ok()) throw Error("--start: no tensions within the device's bounds hold the start pose");
-  return r.f;
+CableVector startTensions(const RobotModel& model, const Pose& x) {
+  CableVector f;
+  if (!restTensions(model, x, model.planeTilt(), model.device().limits.f_min,
+                    model.device().limits.f_max, f))
+    throw Error(
+        "--start: no tensions within the device's bounds hold the start pose (or its inverse "
+        "kinematics fails)");
+  return f;
 }
 
 std::string cableName(const RobotModel& m, int i) {
@@ -283,7 +280,7 @@ int cmdRun(const RunArgs& a) {
   so.seed = a.seed;
   if (!(std::isfinite(a.encoder_offset) && a.encoder_offset >= 0))
     throw Error(fmt::format("--encoder-offset {}: must be >= 0 (turns)", a.encoder_offset));
-  SimulatedBackend backend(model, so, start, restTensions(model, start));
+  SimulatedBackend backend(model, so, start, startTensions(model, start));
   std::vector<FaultInjection> injections;
   for (const auto& t : a.inject) {
     injections.push_back(parseInjection(t, model));

@@ -1,10 +1,10 @@
 // Runtime benchmarks: one whole cycle of the device runtime (read, every fault rule, the state
 // machine, the controller, the limits, write) for Sophia-3 in the force tunnel and CUBE^2 under
-// joint control, calibrated and in a task, on the simulated device; the timing pauses while the
-// device's physics advances, so the loop times the runtime's cycle alone (plus the pause's own
-// cost, which makes the figure an upper bound). Issue 10 target: <= 5 us.
+// joint control, calibrated and in a task, on the simulated device; manual timing around the cycle
+// alone (the device's physics in between is not timed). Issue 10 target: <= 5 us.
 #include <benchmark/benchmark.h>
 
+#include <chrono>
 #include <memory>
 #include <string>
 
@@ -28,13 +28,9 @@ void runtimeCycle(benchmark::State& state, const char* robot) {
   const RobotModel m = loadRobot(robot);
   const RuntimeOptions ro = runtimeDefaults(m);
   SimulatedBackendOptions so = simulatedDeviceOptions(m, ro);
-  KinematicsData kin(m);
-  inverseKinematics(m, m.home(), m.homeBlocks(), kin, kStructure);
-  Wrench w;
-  gravityCompensation(m, m.home(), m.planeTilt(), w);
-  MinimumNormResult f;
-  minimumNormTensions(kin.A, w, m.device().limits.f_min, m.device().limits.f_max, {}, f);
-  SimulatedBackend sim(m, so, m.home(), f.f);
+  CableVector f;
+  restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+  SimulatedBackend sim(m, so, m.home(), f);
   Runtime rt(m, sim, ro);
   SimulatedPerson person(m);
   std::string fault = "none";
@@ -74,21 +70,24 @@ void runtimeCycle(benchmark::State& state, const char* robot) {
   }
   long controlled = 0, cycles = 0;
   for (auto _ : state) {
+    // Manual time: the cycle alone, read on the monotonic clock (vDSO, tens of ns), so neither the
+    // simulated device's physics nor the harness's pause/resume (CPU-time syscalls) counts.
+    const auto t0 = std::chrono::steady_clock::now();
     rt.cycle();
-    state.PauseTiming();  // the simulated device's physics is not the runtime's cycle
+    state.SetIterationTime(
+        std::chrono::duration<double>(std::chrono::steady_clock::now() - t0).count());
     sim.advance();
     RuntimeEvent e;
-    while (rt.nextEvent(e)) {
-    }
+    while (rt.nextEvent(e))
+      if (e.kind == RuntimeEvent::Kind::Fault) fault = toString(e.fault.kind);
     controlled += rt.state() == DeviceState::TrajectoryControl ||
                   rt.state() == DeviceState::TaskCompleted ||
                   rt.state() == DeviceState::WaitingForCommands;
     ++cycles;
-    state.ResumeTiming();
   }
   // Fraction of the timed cycles spent under control (1: no fault stopped the task).
   state.counters["under_control"] = cycles ? static_cast<double>(controlled) / cycles : 0.0;
-  return;
+  state.SetLabel(std::string("end: ") + toString(rt.state()) + ", fault " + fault);
 }
 
 void BM_RuntimeCycle_Sophia3Tunnel(benchmark::State& s) {
@@ -97,7 +96,7 @@ void BM_RuntimeCycle_Sophia3Tunnel(benchmark::State& s) {
 void BM_RuntimeCycle_Cube2Joint(benchmark::State& s) {
   runtimeCycle(s, "cube2");
 }
-BENCHMARK(BM_RuntimeCycle_Sophia3Tunnel)->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RuntimeCycle_Cube2Joint)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RuntimeCycle_Sophia3Tunnel)->UseManualTime()->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RuntimeCycle_Cube2Joint)->UseManualTime()->Unit(benchmark::kMicrosecond);
 
 }  // namespace

@@ -14,14 +14,9 @@ namespace cablekit::test {
 
 /// Tensions that hold pose x at rest within the device's bounds.
 inline CableVector restTensions(const RobotModel& m, const Pose& x) {
-  KinematicsData kin(m);
-  inverseKinematics(m, x, m.homeBlocks(), kin, kStructure);
-  Wrench w;
-  gravityCompensation(m, x, m.planeTilt(), w);
-  MinimumNormResult r;
-  minimumNormTensions(kin.A, w, m.device().limits.f_min, m.device().limits.f_max, TensionOptions{},
-                      r);
-  return r.f;
+  CableVector f;
+  cablekit::restTensions(m, x, m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+  return f;
 }
 
 struct RuntimeRig {

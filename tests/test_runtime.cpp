@@ -7,6 +7,7 @@
 #include <cmath>
 #include <string>
 
+#include "cablekit/dynamics/platform.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
 #include "runtime_rig.hpp"
@@ -160,33 +161,30 @@ TEST(Runtime, EmergencyStopInhibitsAtOnceAndTheRestoreRecalibrates) {
   EXPECT_LT(r.estimateError(), 5e-4);
 }
 
-}  // namespace
-}  // namespace cablekit
-
-namespace cablekit {
-namespace {
-
-TEST(RuntimeSophia3, AFaultBeforeTheTrolleyIsHomedRestoresThroughHoming) {
-  test::RuntimeRig r("sophia3", 9);
-  r.run(1);
-  r.send(DeviceEvent::Enable);
-  ASSERT_TRUE(r.until(DeviceState::Homing, 2.0));
-  r.wait(1.0);
-  r.backend->pressEmergencyButton(true);
-  ASSERT_TRUE(r.until(DeviceState::Emergency, 0.1));
-  r.backend->pressEmergencyButton(false);
-  r.send(DeviceEvent::Reset);
-  r.send(DeviceEvent::Start);
-  // The button lost no position, but homing had not finished: the restore homes first.
-  EXPECT_EQ(r.runtime->state(), DeviceState::Homing);
-  ASSERT_TRUE(r.until(DeviceState::WaitingForCalibrationOk, 60.0));
-  r.wait(3.0);
-  r.send(DeviceEvent::CalibrationOk);
-  r.wait(0.5);
-  r.send(DeviceEvent::Released);
-  ASSERT_TRUE(r.until(DeviceState::WaitingForCommands, 10.0));
-  EXPECT_NEAR(r.runtime->blockOffsets()[0], -r.backend->blockOffsets()[0], 2e-5);
-  EXPECT_LT(r.estimateError(), 5e-4);
+// restTensions: the cables balance the weight at the pose (A f = -w_gravity) within the bounds;
+// false when no tensions within the bounds exist.
+TEST(RestTensions, BalanceTheWeightWithinTheDeviceBoundsAndFailOutOfReach) {
+  for (const char* name : {"sophia3", "cube2", "ennaiem"}) {
+    SCOPED_TRACE(name);
+    const RobotModel m = loadRobot(name);
+    const DeviceLimits& L = m.device().limits;
+    CableVector f;
+    ASSERT_TRUE(restTensions(m, m.home(), m.planeTilt(), L.f_min, L.f_max, f));
+    KinematicsData kin(m);
+    ASSERT_EQ(inverseKinematics(m, m.home(), m.homeBlocks(), kin, kStructure),
+              KinematicsStatus::Ok);
+    Wrench g;
+    gravityWrench(m, rotationMatrix(m.motion(), m.home()), tiltedGravity(m, m.planeTilt()), g);
+    EXPECT_LT((kin.A * f + g).norm(), 1e-6 * (1 + g.norm())) << "A f = " << (kin.A * f).transpose();
+    for (int i = 0; i < m.numCables(); ++i) {
+      EXPECT_GE(f[i], L.f_min[i] - 1e-9);
+      EXPECT_LE(f[i], L.f_max[i] + 1e-9);
+    }
+    // Lower bounds above the upper ones: nothing holds the pose; f is left at the lower bounds.
+    CableVector lo = L.f_max + CableVector::Constant(m.numCables(), 1.0);
+    EXPECT_FALSE(restTensions(m, m.home(), m.planeTilt(), lo, L.f_max, f));
+    EXPECT_EQ(f, lo);
+  }
 }
 
 }  // namespace

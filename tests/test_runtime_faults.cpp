@@ -54,10 +54,20 @@ bool reach(RuntimeRig& r, S s) {
   return r.runtime->state() == S::TaskCompleted && s == S::TaskCompleted;
 }
 
+/// Cycles a first-order low-pass of time constant tau, sampled every T, takes to cross `level`
+/// going from f0 toward f_end (0 when f0 is already past it).
+long filterCrossing(double f0, double f_end, double level, double tau, double T) {
+  if ((f_end - level) * (f0 - level) >= 0) return 0;
+  const double a = tau > 0 ? T / (tau + T) : 1.0;  // FaultMonitor's discrete filter
+  if (a >= 1.0) return 1;
+  return std::lround(std::ceil(std::log((f_end - level) / (f_end - f0)) / std::log(1.0 - a)));
+}
+
 /// Cycles from the injection until the rule can see the fault (docs/safety.md), for the rules
-/// whose delay is set by their thresholds; -1 where the physics sets it (then bounded below).
-long observabilityDelay(F f, const DeviceSpec& d) {
-  const double T = 1.0 / d.control_rate;
+/// whose delay is set by their thresholds; -1 where the physics sets it (then bounded below). f0:
+/// the faulty cable's filtered tension before the injection, f_max its limit.
+long observabilityDelay(F f, const DeviceSpec& d, double f0, double f_min, double f_max) {
+  const double T = 1.0 / d.control_rate, tau = d.faults.tension_filter;
   // DC motors behind a bridge: the tensions come from filtered currents (runtime.hpp), so the
   // tension rules' delay is set by that filter as well.
   if (d.calibration.kind == CalibrationKind::Autotune && (f == F::OverForce || f == F::CableSlack))
@@ -67,14 +77,16 @@ long observabilityDelay(F f, const DeviceSpec& d) {
     case F::LimitSwitch:
       return 0;
     case F::Watchdog:
-    case F::OverForce:
-      return 1;  // the stall, and the runaway torque, show in the next sample
+      return 1;         // the stall shows in the next sample
+    case F::OverForce:  // the runaway torque (3 f_max) shows in the next sample, then the filter
+      return 1 + filterCrossing(f0, 3 * f_max, 1.5 * f_max, tau, T);
     case F::DriveLost:
       return d.faults.drive_lost_cycles - 1;
     case F::EncoderDisconnected:  // the variance window; off: the following error (plant-set)
       return d.faults.encoder_window > 0 ? d.faults.encoder_window : -1;
-    case F::CableSlack:
-      return std::lround(std::ceil(d.faults.slack_time / T)) + 1;
+    case F::CableSlack:  // the torque reads 0: the filter falls below f_min / 2, then slack_time
+      return filterCrossing(f0, 0.0, 0.5 * f_min, tau, T) +
+             std::lround(std::ceil(d.faults.slack_time / T)) + 1;
     default:
       return -1;
   }
@@ -157,9 +169,13 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
   ASSERT_NE(first, nullptr);
   const F got = first->fault.kind;
   const long delay = first->cycle - injected;
-  long bound = observabilityDelay(fault, dev);
+  const size_t pre = static_cast<size_t>(std::max(0L, injected - 1));
+  const double f0 = pre < r.rows.size() ? r.rows[pre].measured[inj.cable] : 0.0;
+  long bound =
+      observabilityDelay(fault, dev, f0, dev.limits.f_min[inj.cable], dev.limits.f_max[inj.cable]);
   if (bound >= 0 && state == S::WaitingForCalibration && fault == F::CableSlack)
-    bound += std::lround(r.options.tension_ramp / period);  // the slack rule waits for the ramp
+    bound += std::lround((r.options.tension_ramp + 3 * dev.faults.tension_filter) /
+                         period);  // the slack rule waits for the ramp and the filter
   // Where the plant sets the delay, the cycle the truth makes the fault observable.
   long observable = -1;
   for (size_t k = rowsBefore; k < r.rows.size() && observable < 0; ++k) {
@@ -180,6 +196,14 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
     // Before homing: the search runs to the dead point's limit switch within its travel time.
     const Guide& g = r.model.blocks()[0].guide;
     EXPECT_LE(delay * period, (g.max - g.min) / dev.calibration.homing_coarse_speed + 1.0);
+  } else if (fault == F::WorkspaceExit) {
+    // The pull never took the end-effector out of the box (the controller held it in), yet
+    // another rule (the following error) stopped the device: a stop to spare, at any time.
+  } else if (fault == F::CableBroken && dev.calibration.kind == CalibrationKind::Autotune) {
+    // CUBE^2: the currents of position-controlled DC motors show the PID's effort, not the cut
+    // cable's tension; the cut shows as the end-effector's motion (forward-kinematics residual,
+    // following error), within a second (docs/safety.md).
+    EXPECT_LE(delay * period, 1.0) << "detected " << delay << " cycles after the injection";
   } else {
     EXPECT_LE(delay * period, 0.5) << "detected " << delay << " cycles after the injection";
   }
@@ -193,15 +217,17 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
   // Never a tension outside [f_min, f_max] sent.
   const DeviceSpec& d = dev;
   EXPECT_LE(r.runtime->maxCommandedTension(), d.limits.f_max.maxCoeff() + 1e-9);
-  // Restore: repair, reset, start, calibrate again, back to work. (A silent homing switch leaves
-  // the trolley on the limit switch: moved off it by hand, not simulated. CUBE^2 after a cut
-  // cable does not come back yet: it faults again while autotuning; docs/safety.md, open.)
-  if (fault == F::ProximitySwitch) return;
+  // Restore: repair, reset, start, calibrate again, back to work (a search that ran past a silent
+  // homing switch to the lower dead point homes up from there). Open: CUBE^2 after a cut cable
+  // (restrung where it sagged on its unbraked motors) does not always autotune home within the
+  // timeout; docs/safety.md.
   if (fault == F::CableBroken && d.calibration.kind == CalibrationKind::Autotune) return;
-  r.backend->repair(fault);
   r.wait(0.2);
   r.send(E::Start);
   EXPECT_EQ(r.runtime->state(), S::Emergency);  // start alone: refused
+  // Repaired, then the restart (a restrung cable: re-tensioned right before the restart; on
+  // CUBE^2's unbraked motors the end-effector sags while the drives are off).
+  r.backend->repair(fault);
   r.send(E::Reset);
   r.send(E::Start);
   const S back = r.runtime->state();
@@ -216,7 +242,17 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
       r.send(E::Released);
     }
   }
-  EXPECT_TRUE(r.until(S::WaitingForCommands, 40.0)) << toString(r.runtime->state());
+  const bool restored = r.until(S::WaitingForCommands, 40.0);
+  EXPECT_TRUE(restored) << toString(r.runtime->state());
+  if (!restored)
+    for (size_t i = before; i < r.events.size(); ++i) {
+      const RuntimeEvent& e = r.events[i];
+      if (e.kind == RuntimeEvent::Kind::Fault)
+        std::printf("  %.3f fault %s cable %d value %g threshold %g\n", e.time,
+                    toString(e.fault.kind), e.fault.cable, e.fault.value, e.fault.threshold);
+      else if (e.kind == RuntimeEvent::Kind::Transition)
+        std::printf("  %.3f %s -> %s (%s)\n", e.time, toString(e.from), toString(e.to), e.cause);
+    }
   // A mended cable of the simulator keeps the slack it ran out while broken (the real repair
   // re-spools it); the estimate is checked after the other restores.
   if (fault != F::CableBroken) {

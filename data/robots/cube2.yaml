@@ -122,7 +122,10 @@ device:
     following_error_mm: 10   # assumed: the order of the home errors the paper measures (Table 6, 5.8-10.9 mm)
     following_error_time: 0.05   # assumed
     drive_lost_cycles: 3     # assumed, as SAFETY.md's heartbeat rule
-    slack_time: 0.005        # issue 10 Sec. 4: tension below f_min for 5 ms
+    slack_time: 0.1          # assumed: the tensions come from the motors' currents, which dip for tens of
+                             # ms while a DC gear-motor accelerates its drum (5 ms trips in every
+                             # exercise but shoulder flexion); a slack cable stays slack
+    tension_filter: 0.02     # assumed: the DC motors' currents, PWM-rippled, over 20 ms
     fk_residual_mm: 5        # assumed, half the following error window
     free_run_speed: 1000     # assumed: 95 % of the 1050 rad/s no-load speed, above the 900 rad/s of max_speed
     proximity_margin_mm: 2   # unused: no proximity switches (default)

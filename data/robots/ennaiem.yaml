@@ -103,7 +103,8 @@ device:
     following_error_mm: 5    # assumed
     following_error_time: 0.02   # assumed
     drive_lost_cycles: 3     # assumed, as SAFETY.md's heartbeat rule
-    slack_time: 0.005        # issue 10 Sec. 4: tension below f_min for 5 ms
+    slack_time: 0.005        # issue 10 Sec. 4: tension below f_min / 2 for 5 ms
+    tension_filter: 0.01     # assumed: 10 ms, the torque ripple of the current loops
     fk_residual_mm: 3        # assumed
     free_run_speed: 4.7      # assumed: position-mode servos do not run free when a cable breaks; the rule
                              # fires only at the no-load speed

@@ -133,7 +133,8 @@ device:
     following_error_mm: 5    # assumed: above the ~2 mm position accuracy of the device (Sec. 4.6.2, note 9)
     following_error_time: 0.02   # assumed (CiA 402 0x6066), 10 cycles at 500 Hz
     drive_lost_cycles: 3     # assumed, as SAFETY.md's heartbeat rule (Sec. 5.4.1.3 uses AM(axis))
-    slack_time: 0.005        # issue 10 Sec. 4: tension below f_min for 5 ms
+    slack_time: 0.005        # issue 10 Sec. 4: tension below f_min / 2 for 5 ms
+    tension_filter: 0.01     # assumed: the lower drive's 4e-3 N m ripple is 1.2 N of tension (G/r = 304 /m), 0.37 N filtered
     fk_residual_mm: 3        # assumed: above the ~2 mm accuracy (Sec. 4.6.2, note 9)
     free_run_speed: 87       # assumed: twice the 43.5 rad/s (415 rpm, Sec. 4.3.1) of the direct-drive
                              # torque-mode upper motors at the 1 m/s speed limit

@@ -305,6 +305,10 @@ bool ForceControllerBase::warmStart(const Pose& x, CableVector& f) noexcept {
 
 bool ForceControllerBase::estimate(const SensorReadings& in, DriveCommand& out) noexcept {
   const BlockVector& s = axes_.cycle(in, x_, spec_.period, out, counters_.block_at_limit);
+  if (in.estimate_valid && in.estimate.size() == x_.size()) {  // the host's estimate (runtime)
+    x_ = in.estimate;
+    return true;
+  }
   if (estimator_.estimate(in.motor_angle, cmd_.f, s, x_) == ForwardStatus::Converged) return true;
   ++counters_.stale_pose;
   return false;

@@ -68,6 +68,21 @@ void gravityCompensation(const RobotModel& model, const Pose& x, double tilt, Wr
   w = -w;  // the cables hold the weight: F = F_w - F_par (thesis (5.46))
 }
 
+bool restTensions(const RobotModel& model, const Pose& x, double tilt, const CableVector& f_lo,
+                  const CableVector& f_max, CableVector& f, const BlockVector& s) {
+  f = f_lo;
+  KinematicsData kin(model);
+  const BlockVector blocks = s.size() ? s : model.homeBlocks();
+  if (inverseKinematics(model, x, blocks, kin, kStructure) != KinematicsStatus::Ok) return false;
+  Wrench w;
+  gravityCompensation(model, x, tilt, w);
+  MinimumNormResult r;
+  minimumNormTensions(kin.A, w, f_lo, f_max, TensionOptions{}, r);
+  if (!r.ok()) return false;
+  f = r.f;
+  return true;
+}
+
 Wrench planarForceWrench(MotionPattern m, const Vec2& force) noexcept {
   Wrench w = Wrench::Zero(dof(m));
   w[0] = force.x();

@@ -45,7 +45,8 @@ int FaultMonitor::check(const SensorReadings& r, const MonitorInput& in, long cy
 
   if (r.emergency_button) emit(FaultKind::EmergencyButton, -1, 1.0, 0.5);
   for (size_t k = 0; k < dev_.sensors.limits.size(); ++k)
-    if ((r.limit >> k) & 1u) emit(FaultKind::LimitSwitch, static_cast<int>(k), 1.0, 0.5);
+    if (((r.limit & ~in.limits_leaving) >> k) & 1u)
+      emit(FaultKind::LimitSwitch, static_cast<int>(k), 1.0, 0.5);
   const double deadline = period * (1.0 + th.watchdog_overrun);
   if ((has_last_ && dt > deadline) || in.late) emit(FaultKind::Watchdog, -1, dt, deadline);
 

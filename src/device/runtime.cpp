@@ -6,6 +6,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <numbers>
 
 #include "cablekit/control/controllers.hpp"
 #include "cablekit/control/force_control.hpp"
@@ -44,10 +45,26 @@ bool underControl(S s) {
          s == S::TaskCompleted;
 }
 
-PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, double period, bool involute) {
+PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drives, double period,
+                                      bool involute) {
   PoseEstimatorOptions o;
   o.period = period;
   o.forward.accept_residual = d.faults.fk_residual;
+  // Solved to half the coarsest encoder count in cable length: the counts cannot tell poses
+  // closer than that apart (a redundant robot's residual never falls below their rounding), and
+  // chasing it moves a near-singular direction (CUBE^2's yaw at home) for iterations on end
+  // (docs/run.md, "Cycle time").
+  double quantum = 0.0;
+  for (int i = 0; i < drives.size(); ++i) {
+    const Winch& w = drives.winch(i);
+    if (w.counts_per_turn > 0)
+      quantum = std::max(quantum,
+                         2 * std::numbers::pi * w.drum_radius / (w.gear_ratio * w.counts_per_turn));
+  }
+  if (quantum > 0) {
+    o.forward.residual_tolerance = 0.5 * quantum;
+    o.forward.step_tolerance = 1e-10;
+  }
   if (involute) o.method = PoseEstimatorMethod::Involute;
   return o;
 }
@@ -85,17 +102,13 @@ SimulatedBackendOptions simulatedDeviceOptions(const RobotModel& model, const Ru
   // Cable damping of 40 ms (the closed-loop experiments' plant), less where the stiffest
   // cable-drum mode would make the explicit damping term unstable (tau w^2 h < 1/2).
   s.simulator.cable_damping_time = 4e-2;
-  KinematicsData kin(model);
-  if (inverseKinematics(model, model.home(), model.homeBlocks(), kin, kStructure) ==
-      KinematicsStatus::Ok) {
-    Wrench w;
-    gravityCompensation(model, model.home(), model.planeTilt(), w);
-    MinimumNormResult f;
-    minimumNormTensions(kin.A, w, model.device().limits.f_min, model.device().limits.f_max, {}, f);
+  CableVector f;
+  if (restTensions(model, model.home(), model.planeTilt(), model.device().limits.f_min,
+                   model.device().limits.f_max, f)) {
     SimulatorOptions probe = s.simulator;
     probe.cable_damping_time = 0.0;
     Simulator sim(model, probe);
-    sim.reset(model.home(), f.ok() ? f.f : model.device().limits.f_min);
+    sim.reset(model.home(), f);
     const double h = probe.time_step, wh = sim.stiffestModeTimesStep();
     if (wh > 0) s.simulator.cable_damping_time = std::min(4e-2, 0.5 * h / (wh * wh));
   }
@@ -144,7 +157,7 @@ Runtime::Runtime(const RobotModel& model, DriveBackend& backend, const RuntimeOp
       drives_(checkedDrives(model)),
       sm_(dev_.calibration.kind),
       monitor_(model, drives_),
-      estimator_(model, drives_, estimatorOptions(dev_, backend.period(), false)),
+      estimator_(model, drives_, estimatorOptions(dev_, drives_, backend.period(), false)),
       kin_(model) {
   if (const std::string e = opt_.validate(model); !e.empty()) throw Error("runtime: " + e);
   period_ = backend.period();
@@ -153,8 +166,8 @@ Runtime::Runtime(const RobotModel& model, DriveBackend& backend, const RuntimeOp
                             1.0 / period_, dev_.control_rate));
   ctl_ = makeController(model, drives_, runtimeSpec(model, opt_, period_));
   if (dev_.calibration.kind == CalibrationKind::TablePoint)
-    involute_ =
-        std::make_unique<PoseEstimator>(model, drives_, estimatorOptions(dev_, period_, true));
+    involute_ = std::make_unique<PoseEstimator>(model, drives_,
+                                                estimatorOptions(dev_, drives_, period_, true));
   const int n = model.numCables(), nb = model.numBlocks();
   offset_.setZero(n), f_cmd_.setZero(n), zero_.setZero(n), offset_sum_.setZero(n);
   q_hold_.setZero(n), speed_f_.setZero(n);
@@ -162,20 +175,12 @@ Runtime::Runtime(const RobotModel& model, DriveBackend& backend, const RuntimeOp
   home_ = x_ = model.home();
   // Hold tensions of the known-home and autotune calibrations: minimum norm at home with every
   // cable at least at the hold tension (within the device's bounds).
-  f_hold_ = dev_.limits.f_min;
-  if (inverseKinematics(model, home_, model.homeBlocks(), kin_, kStructure) ==
-      KinematicsStatus::Ok) {
-    Wrench w;
-    gravityCompensation(model, home_, model.planeTilt(), w);
-    CableVector lo(n);
-    for (int i = 0; i < n; ++i)
-      lo[i] = std::clamp(dev_.calibration.hold_tension, dev_.limits.f_min[i],
-                         0.5 * (dev_.limits.f_min[i] + dev_.limits.f_max[i]));
-    MinimumNormResult r;
-    minimumNormTensions(kin_.A, w, lo, dev_.limits.f_max, TensionOptions{}, r);
-    if (!r.ok()) minimumNormTensions(kin_.A, w, dev_.limits.f_min, dev_.limits.f_max, {}, r);
-    if (r.ok()) f_hold_ = r.f;
-  }
+  CableVector lo(n);
+  for (int i = 0; i < n; ++i)
+    lo[i] = std::clamp(dev_.calibration.hold_tension, dev_.limits.f_min[i],
+                       0.5 * (dev_.limits.f_min[i] + dev_.limits.f_max[i]));
+  if (!restTensions(model, home_, model.planeTilt(), lo, dev_.limits.f_max, f_hold_))
+    restTensions(model, home_, model.planeTilt(), dev_.limits.f_min, dev_.limits.f_max, f_hold_);
   cmd_.mode = ctl_->spec().drive;
   cmd_.value = zero_;
   cmd_.inhibit = true;
@@ -226,6 +231,32 @@ bool Runtime::offsetsAt(const Pose& x, const BlockVector& s, double f, bool fixe
   return true;
 }
 
+std::uint32_t Runtime::leavingLimits() const noexcept {
+  // A trolley on a dead point of the homed block: the restore homes it off the switch (up from
+  // the lower one, down from the upper one), so in emergency the switch does not hold `start`
+  // back, and homing allows it kLeaveTravel of travel to clear (a switch on after that trips).
+  const CalibrationSpec& cal = dev_.calibration;
+  if (cal.kind != CalibrationKind::TablePoint) return 0;
+  const S s = sm_.state();
+  const bool leaving = s == S::Emergency ||
+                       (s == S::Homing && t_ - entered_ < kLeaveTravel / cal.homing_coarse_speed);
+  if (!leaving) return 0;
+  std::uint32_t mask = 0;
+  const auto& L = dev_.sensors.limits;
+  for (size_t k = 0; k < L.size(); ++k)
+    if (L[k].block == cal.homing_block &&
+        (s == S::Emergency || (L[k].upper ? phase_ == 0 : phase_ == 3)))
+      mask |= 1u << k;
+  return mask;
+}
+
+int Runtime::lowerLimitSwitch() const noexcept {
+  const auto& L = dev_.sensors.limits;
+  for (size_t k = 0; k < L.size(); ++k)
+    if (L[k].block == dev_.calibration.homing_block && !L[k].upper) return static_cast<int>(k);
+  return -1;
+}
+
 void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
   entered_ = t_;
   phase_ = 0;
@@ -252,11 +283,15 @@ void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
       exercise_ = nullptr;
       task_ = -1;
       break;
-    case S::Homing:
+    case S::Homing: {
       homed_ = false;
       block_zero_.setZero();
       block_sp_ = raw_.block;
+      // On the lower dead point (a search that missed the switch before): up to the switch first.
+      const int k = lowerLimitSwitch();
+      if (k >= 0 && ((raw_.limit >> k) & 1u)) phase_ = 3;
       break;
+    }
     case S::WaitingForCalibrationOk:
       block_sp_ = raw_.block;
       released_ = false;
@@ -443,6 +478,9 @@ void Runtime::progress() noexcept {
       const Guide& g = model_.blocks()[static_cast<size_t>(b)].guide;
       if (phase_ == 0) {  // coarse search toward the switch
         block_sp_[b] -= cal.homing_coarse_speed * dt;
+        if (on) phase_ = 1;
+      } else if (phase_ == 3) {  // from the lower dead point up to the switch
+        block_sp_[b] += cal.homing_coarse_speed * dt;
         if (on) phase_ = 1;
       } else if (phase_ == 1) {  // fine search off its upper edge
         block_sp_[b] += cal.homing_fine_speed * dt;
@@ -641,7 +679,6 @@ void Runtime::cycle(const CycleTiming& timing) noexcept {
   if (in_.motor_angle.size() == n) in_.motor_angle -= offset_;
   // DC gear-motors: a filtered speed (the encoders are coarse) for the back-EMF compensation of
   // the duties the runtime computes itself (holds, limits).
-  const bool voltage = ctl_->spec().drive == DriveMode::Voltage;
   if (raw_.motor_speed.size() == n)
     speed_f_ += (period_ / (kSpeedFilter + period_)) * (raw_.motor_speed - speed_f_);
   if (in_.block.size() == block_zero_.size()) in_.block -= block_zero_;
@@ -661,7 +698,8 @@ void Runtime::cycle(const CycleTiming& timing) noexcept {
   mi.fk_residual = fk_residual_;
   mi.blocks = in_.block;
   mi.late = timing.late;
-  mi.tension_filter = voltage ? kTensionFilter : 0.0;
+  mi.tension_filter = dev_.faults.tension_filter;
+  mi.limits_leaving = leavingLimits();
   mi.tensions_settled = t_ - enabled_t0_ >= opt_.tension_ramp + 3 * mi.tension_filter;
   if (underControl(sm_.state()) && ctl_->spec().type == ControllerType::Joint)
     mi.following_error = static_cast<const JointController&>(*ctl_).followingError();
@@ -713,6 +751,8 @@ void Runtime::cycle(const CycleTiming& timing) noexcept {
     }
     cmd_.inhibit = false;
     if (underControl(s) || (s == S::Autotuning && phase_ == 1)) {
+      in_.estimate_valid = pose_ok_;  // the controller reuses this cycle's estimate
+      in_.estimate = x_;
       ctl_->update(in_, cmd_);
       if (cmd_.block.size() == block_zero_.size() && cmd_.block.size() > 0) {
         cmd_.block += block_zero_;  // homed frame -> the drive's encoder frame

@@ -81,6 +81,11 @@ void levenbergMarquardt(const RobotModel& model, const CableVector& target,
         lambda *= 10;
         continue;
       }
+      if (delta.norm() <= o.step_tolerance * (1.0 + a.x.norm())) {  // no step left to try
+        a.stationary = true;
+        ++a.iterations;
+        return;
+      }
       xt = a.x + delta;
       if (inverseKinematics(model, xt, blocks, *trial, kAll) == KinematicsStatus::Ok) {
         const double ct = (trial->length - target).squaredNorm();
@@ -141,13 +146,16 @@ void forwardKinematics(const RobotModel& model, const CableVector& lengths,
   Attempt best, a;
   best.ok = false;
   bool haveBest = false;
+  bool curIsBest = false;  // *cur holds the kinematics at best.x (the last attempt was the best)
   auto consider = [&](const Pose& seed) {
     levenbergMarquardt(model, lengths, blocks, seed, o, cur, trial, a);
     ++res.starts;
     res.iterations += a.iterations;
+    curIsBest = false;
     if (a.ok && (!haveBest || a.cost < best.cost)) {
       best = a;
       haveBest = true;
+      curIsBest = true;
     }
     return haveBest && best.cost <= accept2 && best.stationary;
   };
@@ -172,8 +180,10 @@ void forwardKinematics(const RobotModel& model, const CableVector& lengths,
   }
   res.pose = canonicalPose(model.motion(), best.x);
   res.residual = std::sqrt(best.cost / n);
-  // Recompute the kinematics at the chosen pose (the scratch may hold a later attempt).
-  if (inverseKinematics(model, res.pose, blocks, *cur, kAll) != KinematicsStatus::Ok) {
+  // Recompute the kinematics at the chosen pose where the scratch holds a later attempt (or the
+  // canonical form moved an angle).
+  if ((!curIsBest || res.pose != best.x) &&
+      inverseKinematics(model, res.pose, blocks, *cur, kAll) != KinematicsStatus::Ok) {
     res.status = ForwardStatus::Failed;
     return;
   }

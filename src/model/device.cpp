@@ -95,6 +95,10 @@ DeviceSpec completedDevice(const RobotSpec& spec) {
   positive(f.following_error, "faults.following_error", robot);
   positive(f.following_error_time, "faults.following_error_time", robot);
   positive(f.slack_time, "faults.slack_time", robot);
+  if (!(f.tension_filter >= 0 && f.tension_filter <= 1))
+    throw Error(
+        fmt::format("robot '{}': key 'device.faults.tension_filter': must be in [0, 1] s, got {}",
+                    robot, f.tension_filter));
   positive(f.fk_residual, "faults.fk_residual", robot);
   positive(f.free_run_speed, "faults.free_run_speed", robot);
   positive(f.proximity_margin, "faults.proximity_margin", robot);

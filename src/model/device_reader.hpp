@@ -265,9 +265,10 @@ DeviceSpec readDevice(const Reader& top, const RobotSpec& s) {
   if (const YAML::Node fn = r.get("faults")) {
     Reader fr(ctx, fn, "device.faults",
               {"encoder_window", "following_error", "following_error_mm", "following_error_time",
-               "drive_lost_cycles", "slack_time", "fk_residual", "fk_residual_mm", "free_run_speed",
-               "proximity_margin", "proximity_margin_mm", "watchdog_overrun", "workspace_margin",
-               "workspace_margin_mm", "workspace_margin_angle", "workspace_margin_angle_deg"});
+               "drive_lost_cycles", "slack_time", "tension_filter", "fk_residual", "fk_residual_mm",
+               "free_run_speed", "proximity_margin", "proximity_margin_mm", "watchdog_overrun",
+               "workspace_margin", "workspace_margin_mm", "workspace_margin_angle",
+               "workspace_margin_angle_deg"});
     FaultThresholds& f = d.faults;
     f.encoder_window = deviceWholeNumber(fr, "encoder_window", f.encoder_window, 0);
     if (f.encoder_window == 1)
@@ -277,6 +278,9 @@ DeviceSpec readDevice(const Reader& top, const RobotSpec& s) {
     f.following_error_time = devicePositive(fr, "following_error_time", f.following_error_time);
     f.drive_lost_cycles = deviceWholeNumber(fr, "drive_lost_cycles", f.drive_lost_cycles, 1);
     f.slack_time = devicePositive(fr, "slack_time", f.slack_time);
+    f.tension_filter = fr.num("tension_filter", f.tension_filter);
+    if (!(f.tension_filter >= 0 && f.tension_filter <= 1))
+      fr.failAt("tension_filter", fmt::format("must be in [0, 1] s, got {}", f.tension_filter));
     f.fk_residual = devicePositive(fr, "fk_residual", f.fk_residual, "_mm", 1e-3);
     f.free_run_speed = devicePositive(fr, "free_run_speed", f.free_run_speed);
     f.proximity_margin = devicePositive(fr, "proximity_margin", f.proximity_margin, "_mm", 1e-3);

@@ -83,6 +83,7 @@ void writeDevice(YAML::Emitter& e, const RobotSpec& s, const DeviceSpec& d) {
   e << YAML::Key << "following_error_time" << YAML::Value << f.following_error_time;
   e << YAML::Key << "drive_lost_cycles" << YAML::Value << f.drive_lost_cycles;
   e << YAML::Key << "slack_time" << YAML::Value << f.slack_time;
+  e << YAML::Key << "tension_filter" << YAML::Value << f.tension_filter;
   e << YAML::Key << "fk_residual" << YAML::Value << f.fk_residual;
   e << YAML::Key << "free_run_speed" << YAML::Value << f.free_run_speed;
   e << YAML::Key << "proximity_margin" << YAML::Value << f.proximity_margin;

@@ -9,6 +9,7 @@
 #include <cmath>
 #include <numbers>
 
+#include "cablekit/control/force_control.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/elongation.hpp"
 
@@ -147,15 +148,26 @@ bool SimulatedBackend::injected(FaultKind kind) const noexcept {
 
 void SimulatedBackend::repair(FaultKind kind) {
   active_ &= ~(1u << static_cast<int>(kind));
-  if (kind == FaultKind::CableBroken) {  // mended and re-spooled taut at f_min
+  if (kind == FaultKind::CableBroken) {
+    // Restrung: the cut cable mended and every cable re-tensioned on its drum to tensions that
+    // hold the end-effector at rest where it is, each at least the calibration's hold tension (a
+    // cut leaves the others slack); the encoders' zeros are lost with it, as calibration expects
+    // after a restore.
     SimulatorState st = sim_.state();
     const SimulatorOutputs& o = sim_.outputs();
+    const DeviceLimits& L = dev_.limits;
+    CableVector lo = L.f_min, f;
+    for (int i = 0; i < model_.numCables(); ++i)
+      lo[i] =
+          std::clamp(dev_.calibration.hold_tension, L.f_min[i], 0.5 * (L.f_min[i] + L.f_max[i]));
+    if (!restTensions(model_, st.pose, model_.planeTilt(), lo, L.f_max, f, st.block) &&
+        !restTensions(model_, st.pose, model_.planeTilt(), L.f_min, L.f_max, f, st.block))
+      f = lo;
     for (int i = 0; i < model_.numCables(); ++i) {
-      if (!sim_.cableBroken(i)) continue;
       sim_.setCableBroken(i, false);
       Winch w = model_.cable(i).winch;
       w.drum_radius = sim_.drumRadius(i);
-      const double l0 = cableRestLength(model_.cable(i), o.length[i], dev_.limits.f_min[i]);
+      const double l0 = cableRestLength(model_.cable(i), o.length[i], f[i]);
       st.motor_angle[i] = motorAngle(w, l0, sim_.restLength(i, 0.0));
       st.motor_speed[i] = 0.0;
     }

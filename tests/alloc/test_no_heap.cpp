@@ -408,13 +408,9 @@ void runtimeWithoutHeap(const char* robot) {
   const RobotModel m = loadRobot(robot);
   const RuntimeOptions ro = runtimeDefaults(m);
   const SimulatedBackendOptions so = simulatedDeviceOptions(m, ro);
-  KinematicsData kin(m);
-  inverseKinematics(m, m.home(), m.homeBlocks(), kin, kStructure);
-  Wrench w;
-  gravityCompensation(m, m.home(), m.planeTilt(), w);
-  MinimumNormResult f;
-  minimumNormTensions(kin.A, w, m.device().limits.f_min, m.device().limits.f_max, {}, f);
-  SimulatedBackend sim(m, so, m.home(), f.f);
+  CableVector f;
+  restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+  SimulatedBackend sim(m, so, m.home(), f);
   Runtime rt(m, sim, ro);
   SimulatedPerson person(m);
   RuntimeEvent e;

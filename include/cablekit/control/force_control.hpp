@@ -68,6 +68,13 @@ struct ForceCommand {
 /// -gravityWrench with tiltedGravity, thesis (5.46) F_par = m g sin(tilt) for a point mass.
 void gravityCompensation(const RobotModel& model, const Pose& x, double tilt, Wrench& w) noexcept;
 
+/// Tensions holding pose x at rest with blocks s (empty: home) against gravityCompensation at
+/// `tilt`: the minimum-norm solution within [f_lo, f_max] (tension_distribution.hpp). False,
+/// f = f_lo, where the inverse kinematics fails or no tensions within the bounds hold x. Offline
+/// (allocates).
+bool restTensions(const RobotModel& model, const Pose& x, double tilt, const CableVector& f_lo,
+                  const CableVector& f_max, CableVector& f, const BlockVector& s = {});
+
 /// Wrench of a planar force (N) in the robot's wrench coordinates (zero moment for 1R2T).
 Wrench planarForceWrench(MotionPattern m, const Vec2& force) noexcept;
 

@@ -124,6 +124,8 @@ class Runtime {
   void handle(DeviceEvent e, const char* cause, const EventGuards& g) noexcept;
   void apply(const HostCommand& c) noexcept;
   void onEnter(DeviceState from, DeviceState to) noexcept;
+  int lowerLimitSwitch() const noexcept;         // the homing block's lower limit switch, -1: none
+  std::uint32_t leavingLimits() const noexcept;  // limit switches on for a known reason
   void updateEstimate() noexcept;
   void progress() noexcept;
   void holdTensions(double f_fixed, double f_block, DriveCommand& out) noexcept;
@@ -166,7 +168,7 @@ class Runtime {
   CableVector q_hold_;                                 // motor angles when the drives were enabled
   CableVector speed_f_;                                // filtered motor speeds (DC gear-motors)
   static constexpr double kSpeedFilter = 0.01;         // s
-  static constexpr double kTensionFilter = 0.02;       // s
+  static constexpr double kLeaveTravel = 0.02;         // m: leaving a dead point's limit switch
   bool needs_homing_ = false;
   // Calibration progress.
   int phase_ = 0;

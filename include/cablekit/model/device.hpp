@@ -58,7 +58,10 @@ struct FaultThresholds {
   double following_error = 0.005;
   double following_error_time = 0.02;
   int drive_lost_cycles = 3;  ///< No fresh reading for this many cycles: drive lost.
-  double slack_time = 0.005;  ///< Tension below f_min for this long (s): cable slack.
+  double slack_time = 0.005;  ///< Tension below f_min / 2 for this long (s): cable slack.
+  /// The tension rules (slack, over-force) low-pass the tensions from the drives' torques over
+  /// this time constant (s; torque ripple, current noise); 0: as read.
+  double tension_filter = 0.01;
   /// Forward-kinematics residual (m) above which the cable set is inconsistent: cable broken.
   double fk_residual = 0.003;
   /// A motor turning faster than this while its cable should be taut: running free (rad/s at the

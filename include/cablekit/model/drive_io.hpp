@@ -55,6 +55,10 @@ struct SensorReadings {
   bool emergency_button = false;  ///< An emergency button is pressed.
   bool pose_valid = false;        ///< external_pose holds a fresh measurement.
   Pose external_pose;             ///< The pose source's measurement (CUBE^2's camera).
+  /// The host's pose estimate of this cycle (the device runtime's forward kinematics, which its
+  /// fault rules use): a controller takes it instead of solving the kinematics again.
+  bool estimate_valid = false;
+  Pose estimate;  ///< That estimate (pose coordinates).
 };
 
 }  // namespace cablekit
