@@ -104,15 +104,24 @@ TEST(RuntimeCube2, AutotunesHomeFromUnknownEncodersAndStartPoses) {
   }
 }
 
-TEST(RuntimeCube2, RunsAnExerciseAfterAutotuning) {
+// CUBE^2's session (Sec. 6): autotuning from an unknown start, then its four exercises one after
+// the other, without a fault, each ending where it started (home) within 2 mm.
+TEST(RuntimeCube2, RunsItsFourExercisesAfterAutotuning) {
   Pose x = Pose::Zero(6);
   x << 0.02, -0.015, 0.01, 0, 0, 0;
   RuntimeRig r("cube2", 5, x);
   ASSERT_TRUE(r.calibrate());
-  const Trajectory ex = loadTrajectory("cube2_shoulder_flexion");
-  r.send(E::StartTask, {}, &ex);
-  ASSERT_EQ(r.runtime->state(), S::TrajectoryControl);
-  ASSERT_TRUE(r.until(S::TaskCompleted, ex.duration() + 5.0)) << toString(r.runtime->state());
+  for (const char* name : {"cube2_shoulder_flexion", "cube2_elbow_flexion",
+                           "cube2_horizontal_abduction", "cube2_frontal_circle"}) {
+    SCOPED_TRACE(name);
+    const Trajectory ex = loadTrajectory(name);
+    r.send(E::StartTask, {}, &ex);
+    ASSERT_EQ(r.runtime->state(), S::TrajectoryControl);
+    ASSERT_TRUE(r.until(S::TaskCompleted, ex.duration() + 10.0)) << toString(r.runtime->state());
+    r.wait(0.5);
+    const Pose end = ex.poses().col(ex.size() - 1);
+    EXPECT_LT((r.backend->trueState()->pose.head(3) - end.head(3)).norm(), 2e-3);
+  }
   EXPECT_TRUE(r.of(RuntimeEvent::Kind::Fault).empty());
 }
 
