@@ -68,6 +68,7 @@ endif()
 
 add_subdirectory(src)
 target_link_libraries(cablekit PRIVATE Pagmo::pagmo)
+add_subdirectory(json)
 add_subdirectory(apps)
 
 if(BUILD_TESTING)

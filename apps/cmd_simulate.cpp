@@ -1,8 +1,10 @@
 // cablekit simulate: an exercise followed by a controller on the simulated robot (issue 5, "The
-// virtual device", "Measures"; docs/simulate.md). The set-up, the multi-rate loop, the record, the
-// measures (Ennaiem Table 4 tracking errors, ISO 9283 AP/RP and CUBE^2 eq. (12) at the exercise's
-// rest points), the CSV and the plots are shared; each controller (joint, force, tunnel, wall) is a
-// SimController of simulate_controllers.cpp.
+// virtual device", "Measures"; docs/simulate.md), a client of the library's Session: the command
+// builds the plant (RunnerBackend), the controller and the hand from its options, runs the
+// session, and prints the library's measures over the session record (Ennaiem Table 4 tracking
+// errors, ISO 9283 AP/RP and CUBE^2 eq. (12) at the exercise's rest points) as text or JSON, the
+// record as CSV, and plots. Each controller (joint, force, tunnel, wall) is a SimController of
+// simulate_controllers.cpp.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -26,8 +28,12 @@
 #include "cablekit/kinematics/blocks.hpp"
 #include "cablekit/kinematics/inverse.hpp"
 #include "cablekit/model/load.hpp"
+#include "cablekit/session/measures.hpp"
+#include "cablekit/session/runner_backend.hpp"
+#include "cablekit/session/session.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
+#include "cablekit_json/results.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
@@ -39,7 +45,7 @@ namespace {
 
 using nlohmann::json;
 
-/// Everything recorded at the end of every control cycle.
+/// The session record's columns the plots draw.
 struct Record {
   std::vector<double> t;
   std::vector<Pose> reference, simulated;
@@ -47,13 +53,43 @@ struct Record {
   std::vector<double> extra;    // cycles x extra columns, row-major
 };
 
-json statsJson(const ErrorStatistics& s) {
-  return {{"count", s.count},
-          {"mean_absolute", s.mean_absolute},
-          {"rms", s.rms},
-          {"standard_deviation", s.standard_deviation},
-          {"max_absolute", s.max_absolute}};
+Record plotData(const SessionRecord& r) {
+  Record p;
+  const RecordChannel &t = *r.channel("t"), &ref = *r.channel("reference"),
+                      &sim = *r.channel("simulated"), &f = *r.channel("tension"),
+                      &extra = *r.channel("extra");
+  for (long k = 0; k < r.rows(); ++k) {
+    p.t.push_back(r.at(k, t, 0));
+    p.reference.push_back(r.pose(k, ref));
+    p.simulated.push_back(r.pose(k, sim));
+    for (int i = 0; i < f.width(); ++i) p.tension.push_back(r.at(k, f, i));
+    for (int i = 0; i < extra.width(); ++i) p.extra.push_back(r.at(k, extra, i));
+  }
+  return p;
 }
+
+/// What a SimController adds to the session's cycles: the tunnel's task sequence, the record's
+/// reference at the simulator's time and the controller's extra columns.
+class SimHooks final : public SessionHooks {
+ public:
+  SimHooks(SimController& c, const SimSetup& s) : ctl_(c), s_(s) {
+    row_.reserve(c.extraColumns().size());
+  }
+  void beforeUpdate(const SensorReadings& in, Controller&) noexcept override {
+    ctl_.beforeUpdate(in);
+  }
+  void observe(const Session&, Pose& reference, std::span<double> extra) noexcept override {
+    ctl_.observe(s_.sim, s_.exerciseTime(s_.sim.state().time), reference);
+    row_.clear();
+    ctl_.extraValues(row_);  // within the reserved capacity
+    std::copy_n(row_.begin(), std::min(row_.size(), extra.size()), extra.begin());
+  }
+
+ private:
+  SimController& ctl_;
+  const SimSetup& s_;
+  std::vector<double> row_;
+};
 
 /// The scripted hand of --hand (none, spring, push, hold; follow is added by the loop).
 HandOptions handOptions(const SimulateArgs& a, const std::string& hand, const RobotModel& model,
@@ -83,45 +119,14 @@ HandOptions handOptions(const SimulateArgs& a, const std::string& hand, const Ro
   return h;
 }
 
-/// Knots where the exercise is at rest at the end of a hold (velocity zero, the next knot moves
-/// or is the last), after its start: the poses ISO 9283 measures.
-std::vector<int> restKnots(const Trajectory& traj) {
-  std::vector<int> k;
-  const int m = traj.size();
-  auto still = [&](int i) { return traj.velocities().col(i).norm() < 1e-9; };
-  for (int i = 1; i < m; ++i)
-    if (still(i) && (i + 1 == m || !still(i + 1) ||
-                     (traj.poses().col(i + 1) - traj.poses().col(i)).norm() > 1e-9))
-      k.push_back(i);
-  return k;
-}
-
-void writeCsv(const std::string& path, const RobotModel& model, const Record& rec,
-              const std::vector<std::string>& extra) {
+void writeCsv(const std::string& path, const SessionRecord& rec) {
   std::ofstream out(path);
   if (!out) throw Error("--out: cannot write " + path);
-  const auto names = poseCoordinateNames(model.motion());
-  const int n = model.numCables();
-  const size_t ne = extra.size();
-  out << "t";
-  for (const auto& c : names) out << ",ref_" << c;
-  for (const auto& c : names) out << ",sim_" << c;
-  for (int i = 0; i < n; ++i) out << ",tension_" << model.cable(i).name;
-  for (const auto& e : extra) out << "," << e;
-  out << "\n";
-  for (size_t k = 0; k < rec.t.size(); ++k) {
-    out << fmt::format("{:.9g}", rec.t[k]);
-    for (int i = 0; i < rec.reference[k].size(); ++i)
-      out << fmt::format(",{:.9g}", rec.reference[k][i]);
-    for (int i = 0; i < rec.simulated[k].size(); ++i)
-      out << fmt::format(",{:.9g}", rec.simulated[k][i]);
-    for (int i = 0; i < n; ++i)
-      out << fmt::format(",{:.9g}",
-                         rec.tension[k * static_cast<size_t>(n) + static_cast<size_t>(i)]);
-    for (size_t i = 0; i < ne; ++i) out << fmt::format(",{:.9g}", rec.extra[k * ne + i]);
-    out << "\n";
+  try {
+    rec.writeCsv(out, {"t", "reference", "simulated", "tension", "extra"});
+  } catch (const Error&) {
+    throw Error("--out: writing " + path + " failed");
   }
-  if (!out) throw Error("--out: writing " + path + " failed");
 }
 
 void writePlots(const std::string& stem, const RobotModel& model, const Record& rec) {
@@ -178,85 +183,20 @@ RobotModel simulatedRobot(const SimulateArgs& a) {
   return RobotModel(std::move(s));
 }
 
-/// ISO 9283 and CUBE^2 eq. (12) for each commanded pose of the events.
-json poseMeasures(const RobotModel& model, const Record& rec, const std::vector<MeasureEvent>& ev,
-                  std::vector<std::string>& lines) {
-  std::map<int, std::vector<const MeasureEvent*>> byId;
-  for (const auto& e : ev)
-    if (e.cycle >= 0 && static_cast<size_t>(e.cycle) < rec.t.size()) byId[e.id].push_back(&e);
-  json arr = json::array();
+/// The text lines of the ISO 9283 and CUBE^2 eq. (12) measures.
+std::vector<std::string> poseLines(const RobotModel& model, const std::vector<PoseMeasure>& pm) {
+  std::vector<std::string> lines;
   const MotionPattern m = model.motion();
-  double worstAp = 0, worstRp = 0;
-  for (const auto& [id, list] : byId) {
-    if (list.size() < 2) continue;
-    std::vector<Pose> att;
-    json times = json::array();
-    for (const auto* e : list) {
-      att.push_back(rec.simulated[static_cast<size_t>(e->cycle)]);
-      times.push_back(rec.t[static_cast<size_t>(e->cycle)]);
-    }
-    const Iso9283Result iso = iso9283(m, list.front()->commanded, att);
-    const AxisRepeatability ax = axisRepeatability(m, att);
-    worstAp = std::max(worstAp, iso.accuracy), worstRp = std::max(worstRp, iso.repeatability);
-    json j = {{"pose", id},
-              {"commanded", poseJson(model, list.front()->commanded)},
-              {"count", iso.count},
-              {"times", times},
-              {"barycentre", toJson(iso.barycentre)},
-              {"accuracy", iso.accuracy},
-              {"accuracy_axes", toJson(iso.accuracy_axes)},
-              {"mean_distance", iso.mean_distance},
-              {"distance_deviation", iso.distance_deviation},
-              {"repeatability", iso.repeatability},
-              {"axis_repeatability", toJson(ax.repeatability)},
-              {"axis_mean_deviation", toJson(ax.mean_deviation)},
-              {"axis_deviation_sd", toJson(ax.deviation_sd)}};
-    if (iso.accuracy_angles.size() > 0) {
-      j["accuracy_angles"] = toJson(iso.accuracy_angles);
-      j["repeatability_angles"] = toJson(iso.repeatability_angles);
-    }
-    arr.push_back(j);
+  for (const PoseMeasure& p : pm) {
     std::string perAxis;  // CUBE^2 eq. (12) per translation axis
     for (int k = 0; k < std::min(translationDof(m), 3); ++k)
-      perAxis += fmt::format(" {:>10}", num(ax.repeatability[k] * 1e3, 4));
+      perAxis += fmt::format(" {:>10}", num(p.axes.repeatability[k] * 1e3, 4));
     lines.push_back(fmt::format(
-        "  P{} {:<28} {:>3} {:>10} {:>10}{}", id, poseText(model, list.front()->commanded),
-        iso.count, num(iso.accuracy * 1e3, 4), num(iso.repeatability * 1e3, 4), perAxis));
+        "  P{} {:<28} {:>3} {:>10} {:>10}{}", p.id, poseText(model, p.commanded), p.iso.count,
+        num(p.iso.accuracy * 1e3, 4), num(p.iso.repeatability * 1e3, 4), perAxis));
   }
-  return arr;
+  return lines;
 }
-
-/// The largest angle between a cable leaving a moving block on a straight guide and the guide's
-/// normal, over the run: 0 when the block tracks the end-effector exactly (thesis 3.24).
-class BlockOrthogonality {
- public:
-  explicit BlockOrthogonality(const RobotModel& m) : model_(m), kin_(m) {
-    for (int i = 0; i < m.numCables(); ++i) {
-      const int b = m.cable(i).exit.block;
-      if (b >= 0 && m.blocks()[static_cast<size_t>(b)].guide.type == Guide::Type::Line)
-        cables_.push_back(i);
-    }
-  }
-  bool active() const { return !cables_.empty(); }
-  void observe(const SimulatorState& s) {
-    if (cables_.empty() ||
-        inverseKinematics(model_, s.pose, s.block, kin_, kStructure) != KinematicsStatus::Ok)
-      return;
-    for (int i : cables_) {
-      const Vec3& dir =
-          model_.blocks()[static_cast<size_t>(model_.cable(i).exit.block)].guide.direction;
-      const double c = std::abs(kin_.unit_vectors.col(i).dot(dir));
-      max_ = std::max(max_, std::asin(std::min(1.0, c)));
-    }
-  }
-  double maxAngle() const { return max_; }
-
- private:
-  const RobotModel& model_;
-  KinematicsData kin_;
-  std::vector<int> cables_;
-  double max_ = 0;
-};
 
 int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   const RobotModel model = simulatedRobot(a);
@@ -352,91 +292,55 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   sim.reset(ref.pose, ctl->initialTensions(ref.pose), setup.blocks);
   const double duration = a.duration > 0 ? a.duration : ctl->defaultDuration(T, a.repeat);
 
-  // The Runner (run.hpp): sample, control, hold for the period, the scripted hand at every physics
-  // step; `follow` adds the subject's spring-damper toward the exercise's moving pose.
-  Runner runner(sim, ro, SensorOptions{}, handOptions(a, hand, model, ref.pose));
-  const bool follow = hand == "follow";
-  const int n = model.numCables(), nt = translationDof(model.motion());
-  TrajectoryState guide;
-  int guideHint = 0;
-  auto subject = [&](const SimulatorState& st, Wrench& w) {
-    if (!follow) return;
-    traj.evaluate(setup.exerciseTime(st.time), guide, guideHint);
-    for (int i = 0; i < nt; ++i)
-      w[i] += a.hand_stiffness * (guide.pose[i] - st.pose[i]) - a.hand_damping * st.twist[i];
-  };
-  auto control = [&](const SensorReadings& in, DriveCommand& cmd) { ctl->control(in, cmd); };
-
-  const std::vector<std::string> extraNames = ctl->extraColumns();
-  Record rec;
-  const auto cycles = static_cast<size_t>(std::lround(duration / ro.control_period));
-  rec.t.reserve(cycles), rec.reference.reserve(cycles), rec.simulated.reserve(cycles);
-  rec.tension.reserve(cycles * static_cast<size_t>(n));
-  rec.extra.reserve(cycles * extraNames.size());
-  std::vector<double> row;
-  Pose reference;
-  BlockOrthogonality blockAngle(model);
+  // The plant (RunnerBackend: sample, hold the command for the period, the scripted hand at every
+  // physics step; `follow` adds the subject's spring-damper toward the exercise's moving pose)
+  // and the Session: read, the controller, write, advance, record. No tension clamp: the
+  // controllers' own saturation is what the runs study (--scaling none exceeds f_max on purpose).
+  FollowingHand subject(traj, a.hand_stiffness, a.hand_damping, a.repeat > 1 ? T : 0.0);
+  RunnerBackend backend(sim, ro, SensorOptions{}, handOptions(a, hand, model, ref.pose),
+                        hand == "follow" ? &subject : nullptr);
+  SessionOptions session_options;
+  session_options.duration = duration;
+  session_options.limits = TensionLimitMode::None;
+  session_options.extra_columns = ctl->extraColumns();
+  SimHooks hooks(*ctl, setup);
+  Session session(model, *drives, backend, ctl->controller(), session_options, &hooks);
   const auto wall0 = std::chrono::steady_clock::now();
-  const RunResult res = runner.run(
-      duration, control,
-      [&](const Runner&) {
-        const SimulatorState& s = sim.state();
-        ctl->observe(sim, setup.exerciseTime(s.time), reference);
-        blockAngle.observe(s);
-        rec.t.push_back(s.time);
-        rec.reference.push_back(reference);
-        rec.simulated.push_back(s.pose);
-        const CableVector& f = sim.outputs().tension;
-        for (int i = 0; i < n; ++i) rec.tension.push_back(f[i]);
-        row.clear();
-        ctl->extraValues(row);
-        rec.extra.insert(rec.extra.end(), row.begin(), row.end());
-      },
-      subject);
-  const SimulatorStatus status = res.status;
-  const long physicsSteps = res.physics_steps, controlCycles = res.control_cycles;
+  session.run();
+  const SimulatorStatus status = backend.status();
+  const long physicsSteps = backend.runner().physicsSteps(),
+             controlCycles = session.counters().cycles;
   const double wall =
       std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
   const double simulated = sim.state().time;
   const double rtf = wall > 0 ? simulated / wall : 0.0;
 
-  double fmax = 0, fmin = rec.tension.empty() ? 0.0 : rec.tension.front();
-  int imax = 0;
-  for (size_t k = 0; k < rec.tension.size(); ++k) {
-    if (rec.tension[k] > fmax)
-      fmax = rec.tension[k], imax = static_cast<int>(k % static_cast<size_t>(n));
-    fmin = std::min(fmin, rec.tension[k]);
-  }
-  TrackingErrors te;
-  if (!rec.t.empty()) te = trackingErrors(model.motion(), rec.reference, rec.simulated);
-
+  // The measures over the record (session/measures.hpp).
+  const SessionRecord& rec = session.record();
+  const TensionExtrema tension = tensionExtrema(rec);
+  const TrackingErrors te = trackingErrors(model.motion(), rec);
+  const BlockGuideAngle blockAngle = blockGuideAngle(model, rec);
   // ISO 9283 poses: the controller's, or the exercise's rest points at every cycle.
-  std::vector<MeasureEvent> events = ctl->events();
-  if (!ctl->schedulesMeasures()) {
-    const std::vector<int> knots = restKnots(traj);
-    for (int c = 0; c < a.repeat; ++c)
-      for (size_t j = 0; j < knots.size(); ++j) {
-        const double t = c * T + traj.times()[static_cast<size_t>(knots[j])] - traj.startTime();
-        const long idx = std::lround(t / ro.control_period) - 1;  // row k is at (k + 1) T_c
-        if (idx >= 0 && static_cast<size_t>(idx) < rec.t.size())
-          events.push_back({static_cast<int>(j) + 1, idx, traj.poses().col(knots[j])});
-      }
-  }
-  std::vector<std::string> isoLines;
-  const json poses = poseMeasures(model, rec, events, isoLines);
+  std::vector<PoseVisit> events = ctl->events();
+  if (!ctl->schedulesMeasures())
+    for (const PoseVisit& v : restPointVisits(traj, a.repeat, ro.control_period, rec.rows()))
+      events.push_back(v);
+  const std::vector<PoseMeasure> measures = poseMeasures(model.motion(), rec, events);
+  const std::vector<std::string> isoLines = poseLines(model, measures);
 
   Report rep;
   bool ctlOk = true;
   ctl->report(rep, ctlOk);
 
   std::vector<std::string> files;
-  if (!a.out.empty() && !rec.t.empty()) {
-    writeCsv(a.out + ".csv", model, rec, extraNames);
+  if (!a.out.empty() && rec.rows() > 0) {
+    writeCsv(a.out + ".csv", rec);
     files.push_back(a.out + ".csv");
-    writePlots(a.out, model, rec);
+    const Record plot = plotData(rec);
+    writePlots(a.out, model, plot);
     for (const char* p : {"_path", "_errors", "_tensions"})
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
-    for (const auto& f : ctl->plots(a.out, rec.t, rec.simulated, rec.extra)) files.push_back(f);
+    for (const auto& f : ctl->plots(a.out, plot.t, plot.simulated, plot.extra)) files.push_back(f);
   }
   const bool ok = status == SimulatorStatus::Ok && ctlOk;
 
@@ -457,14 +361,11 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
               {"ok", ok},
               {"physics_steps", physicsSteps},
               {"control_cycles", controlCycles},
-              {"tracking",
-               {{"position", statsJson(te.position)}, {"orientation", statsJson(te.orientation)}}},
-              {"pose_measures", poses},
-              {"max_tension", fmax},
-              {"max_tension_cable", model.cable(imax).name},
-              {"min_tension", fmin},
+              {"tracking", toJson(te)},
+              {"pose_measures", toJson(model.motion(), measures)},
               {"files", files}};
-    if (blockAngle.active()) j["block_cable_max_angle_deg"] = blockAngle.maxAngle() / kDeg;
+    j.update(toJson(model, tension));
+    if (blockAngle.active) j["block_cable_max_angle_deg"] = blockAngle.max_angle / kDeg;
     j.update(rep.json);
     printJson(j);
     return ok ? 0 : 1;
@@ -495,11 +396,11 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   } else if (a.repeat < 2) {
     fmt::print("ISO 9283 AP/RP: run --repeat N (N >= 2) cycles to measure them\n");
   }
-  fmt::print("max tension {} N (cable {}); min tension {} N\n", num(fmax, 4),
-             model.cable(imax).name, num(fmin, 4));
-  if (blockAngle.active())
+  fmt::print("max tension {} N (cable {}); min tension {} N\n", num(tension.max, 4),
+             model.cable(tension.max_cable).name, num(tension.min, 4));
+  if (blockAngle.active)
     fmt::print("cables on moving blocks: largest angle from the guide's normal {} deg (3.24)\n",
-               num(blockAngle.maxAngle() / kDeg, 4));
+               num(blockAngle.max_angle / kDeg, 4));
   for (const auto& l : rep.lines) fmt::print("{}\n", l);
   for (const auto& f : files) fmt::print("wrote {}\n", f);
   return ok ? 0 : 1;

@@ -1,6 +1,7 @@
 // cablekit simulate, shared pieces (docs/simulate.md): the options, the set-up every controller
-// shares (robot, exercise, drives, simulator), the record of a run, and the interface each
-// controller (simulate_controllers.cpp) implements for the common loop of cmd_simulate.cpp.
+// shares (robot, exercise, drives, simulator), and what each controller of
+// simulate_controllers.cpp adds to the library's Session that cmd_simulate.cpp runs: its library
+// Controller, task sequencing, the record's reference and extra columns, its report and plots.
 #pragma once
 
 #include <cmath>
@@ -10,11 +11,13 @@
 #include <string>
 #include <vector>
 
+#include "cablekit/control/controller.hpp"
 #include "cablekit/control/drives.hpp"
 #include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/run.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/model/robot_model.hpp"
+#include "cablekit/session/measures.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
 #include "common.hpp"
 
@@ -86,13 +89,6 @@ struct SimSetup {
   }
 };
 
-/// A pose the ISO 9283 measures compare: commanded pose `id` attained at control cycle `cycle`.
-struct MeasureEvent {
-  int id = 0;      ///< Which commanded pose (events of one id form one ISO 9283 set).
-  long cycle = 0;  ///< Index of the record row (control cycle) of the attained pose.
-  Pose commanded;  ///< The commanded pose.
-};
-
 /// One text line and one JSON entry per figure a controller reports.
 struct Report {
   nlohmann::json json = nlohmann::json::object();
@@ -100,17 +96,20 @@ struct Report {
 };
 
 /// A controller of `cablekit simulate`: built from the set-up (throws cablekit::Error naming the
-/// option), then called at the control rate; control() must not allocate.
+/// option); the Session calls beforeUpdate() and its library controller at the control rate and
+/// observe() after each cycle, none of which allocates.
 class SimController {
  public:
   virtual ~SimController() = default;
   /// Tensions the run starts with at the start pose (the simulator is reset at rest with them).
   virtual CableVector initialTensions(const Pose& start) = 0;
-  /// One control cycle: sensor readings in, drive command out. Real-time.
-  virtual void control(const SensorReadings& in, DriveCommand& out) noexcept = 0;
+  /// The library controller the Session updates.
+  virtual Controller& controller() = 0;
+  /// Before each update: the next task's goal (tunnel). Real-time.
+  virtual void beforeUpdate(const SensorReadings& in) noexcept { (void)in; }
   /// After each cycle: the reference pose at the simulator's time (for the record), and any
-  /// per-controller statistics from the simulator's state.
-  virtual void observe(const Simulator& sim, double t_exercise, Pose& reference) = 0;
+  /// per-controller statistics from the simulator's state. Real-time.
+  virtual void observe(const Simulator& sim, double t_exercise, Pose& reference) noexcept = 0;
   /// Names of the extra CSV columns and their values for the last observed cycle.
   virtual std::vector<std::string> extraColumns() const { return {}; }
   virtual void extraValues(std::vector<double>& row) const { (void)row; }
@@ -130,10 +129,10 @@ class SimController {
   /// the exercise's rest points at every cycle.
   virtual bool schedulesMeasures() const { return false; }
   /// The poses the controller scheduled for ISO 9283.
-  const std::vector<MeasureEvent>& events() const { return events_; }
+  const std::vector<PoseVisit>& events() const { return events_; }
 
  protected:
-  std::vector<MeasureEvent> events_;
+  std::vector<PoseVisit> events_;
 };
 
 /// Default exercise of a controller when --exercise is not given (empty: --exercise required).

@@ -22,6 +22,7 @@
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/trajectory/exercises.hpp"
+#include "cablekit_json/results.hpp"
 #include "format.hpp"
 #include "plot.hpp"
 #include "simulate.hpp"
@@ -65,11 +66,10 @@ ControllerSpec baseSpec(const SimSetup& s, ControllerType type) {
   return c;
 }
 
-/// The moving blocks' lines of the report.
+/// The moving blocks' lines of the report (their counter's JSON is toJson(spec, counters)).
 void blockReport(const SimSetup& s, const ControllerCounters& c, Report& r) {
   r.json["blocks"] = s.track_blocks ? "track" : "fixed";
   if (!s.track_blocks) return;
-  r.json["block_at_limit_cycles"] = c.block_at_limit;
   r.lines.push_back(fmt::format(
       "moving blocks: tracking the end-effector (3.24); set-points at a guide end in {} cycles",
       c.block_at_limit));
@@ -101,10 +101,8 @@ class JointSim final : public SimController {
       throw Error(fmt::format("--exercise {}: {}", s_.exercise_name, e.what()));
     }
   }
-  void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    ctl_.update(in, out);
-  }
-  void observe(const Simulator&, double t, Pose& reference) override {
+  Controller& controller() override { return ctl_; }
+  void observe(const Simulator&, double t, Pose& reference) noexcept override {
     s_.exercise.evaluate(t, now_, obs_hint_);
     reference = now_.pose;
   }
@@ -113,9 +111,7 @@ class JointSim final : public SimController {
     const ControllerCounters& c = ctl_.counters();
     r.json["feed_forward"] = a.feed_forward;
     r.json["bandwidth"] = a.bandwidth;
-    r.json["saturated_cycles"] = c.saturated;
-    r.json["controller_faults"] = c.faults;
-    if (c.faults > 0) r.json["first_controller_fault"] = c.first_fault;
+    r.json.update(toJson(ctl_.spec(), c));
     r.json["drive"] = a.drive;
     r.lines.push_back(
         fmt::format("joint controller: {} feed-forward, bandwidth {} rad/s, {} drives",
@@ -217,9 +213,7 @@ ControllerSpec forceSpec(const SimSetup& s, ControllerType type, ForceControlOpt
 class ForceSim : public SimController {
  public:
   CableVector initialTensions(const Pose& start) override { return base().start(start); }
-  void control(const SensorReadings& in, DriveCommand& out) noexcept override {
-    base().update(in, out);
-  }
+  Controller& controller() override { return base(); }
 
  protected:
   explicit ForceSim(const SimSetup& s) : s_(s) {}
@@ -243,13 +237,7 @@ class ForceSim : public SimController {
     r.json["gravity_compensation"] = o.gravity_compensation;
     r.json["f_min"] = fc.fMin().minCoeff();
     r.json["f_max"] = fc.fMax().maxCoeff();
-    r.json["saturated_cycles"] = c.saturated;
-    r.json["scaled_cycles"] = c.scaled;
-    r.json["clamped_cycles"] = c.clamped;
-    r.json["exceeded_cycles"] = c.exceeded;
-    r.json["stale_pose_cycles"] = c.stale_pose;
-    r.json["controller_faults"] = c.faults;
-    if (c.faults > 0) r.json["first_controller_fault"] = c.first_fault;
+    r.json.update(toJson(base().spec(), c));
     r.lines.push_back(
         fmt::format("tension distribution: scaling {}, gravity compensation {}, f in [{}, {}] N",
                     toString(o.saturation), o.gravity_compensation ? "on" : "off",
@@ -273,7 +261,7 @@ class ForcePdSim final : public ForceSim {
   explicit ForcePdSim(const SimSetup& s) : ForceSim(s), ctl_(s.model, s.drives, spec(s)) {
     ctl_.setGoal(exerciseGoal(s), 0.0);
   }
-  void observe(const Simulator&, double t, Pose& reference) override {
+  void observe(const Simulator&, double t, Pose& reference) noexcept override {
     s_.exercise.evaluate(t, now_, obs_hint_);
     reference = now_.pose;
   }
@@ -375,7 +363,7 @@ class TunnelSim final : public ForceSim {
     return static_cast<double>(targets_.size()) * ctl_.tunnel().parameters().time + 0.5;
   }
   bool schedulesMeasures() const override { return true; }
-  void control(const SensorReadings& in, DriveCommand& out) noexcept override {
+  void beforeUpdate(const SensorReadings& in) noexcept override {
     // One task after the other, each ended by the tunnel's virtual time (5.6.4); the next starts
     // where the end-effector is.
     if (task_ < 0) {
@@ -390,9 +378,8 @@ class TunnelSim final : public ForceSim {
         finished_ = true;
       }
     }
-    ctl_.update(in, out);
   }
-  void observe(const Simulator& sim, double, Pose& reference) override {
+  void observe(const Simulator& sim, double, Pose& reference) noexcept override {
     const Vec2 p(sim.state().pose[0], sim.state().pose[1]);
     if (ended_ >= 0) {  // the pose at the sample that ended the task: the previous row
       Pose target(2);
@@ -547,7 +534,7 @@ class WallSim final : public ForceSim {
         ex_(wallExperiment(s.args)),
         ctl_(s.model, s.drives, spec(s, ex_)),
         stats_(ctl_.distribution().fMax().maxCoeff()) {}
-  void observe(const Simulator& sim, double t, Pose& reference) override {
+  void observe(const Simulator& sim, double t, Pose& reference) noexcept override {
     s_.exercise.evaluate(t, now_, hint_);
     reference = now_.pose;
     const Vec2 p(sim.state().pose[0], sim.state().pose[1]);

@@ -14,7 +14,7 @@ endif()
 # Every tests/test_*.cpp is part of one GoogleTest executable; each TEST becomes a ctest entry.
 file(GLOB CABLEKIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(cablekit_tests ${CABLEKIT_TEST_SOURCES})
-target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit GTest::gtest GTest::gtest_main rapidcheck
+target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit cablekit::json GTest::gtest GTest::gtest_main rapidcheck
                       nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings ${GLPK_LIBRARY})
 target_include_directories(cablekit_tests SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})
 target_compile_definitions(cablekit_tests PRIVATE
@@ -50,6 +50,12 @@ set(CABLEKIT_RT_SOURCES ${CABLEKIT_LIB_SOURCES})
 list(FILTER CABLEKIT_RT_SOURCES INCLUDE REGEX "/(kinematics|statics|indices|dynamics|session|device)/|/trajectory/trajectory\\.cpp$|/control/(drives|ellipse|force_field|force_control|pose_estimator|joint_pid|block_control|controllers)\\.cpp$")
 set_source_files_properties(${CABLEKIT_RT_SOURCES} alloc/test_no_heap.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
 gtest_discover_tests(cablekit_alloc_tests DISCOVERY_TIMEOUT 60)
+# Session::cycle, in an executable of its own that counts every malloc (operator new's and
+# Eigen's) against the library as built.
+add_executable(cablekit_session_alloc_tests alloc/test_session_no_heap.cpp)
+target_link_libraries(cablekit_session_alloc_tests PRIVATE cablekit::cablekit GTest::gtest
+                      GTest::gtest_main cablekit_warnings)
+gtest_discover_tests(cablekit_session_alloc_tests DISCOVERY_TIMEOUT 60)
 
 endif()
 

@@ -65,8 +65,30 @@ class Runner {
     return run(duration, control, [](const Runner&) {});
   }
 
+  /// cycle() in parts, for a caller that owns the control step (a drive backend): samples the
+  /// sensors into readings(). Real-time.
+  const SensorReadings& sample() noexcept {
+    sensors_.sample(sim_, readings_);
+    return readings_;
+  }
+  /// The command the drives hold from now on (delay_one_period: from the next period). Real-time.
+  void command(const DriveCommand& c) noexcept {
+    command_ = c;
+    if (!opt_.delay_one_period) applied_ = command_;
+  }
+  /// Steps the physics one control period holding the applied command, adding extra(state, w)
+  /// to the hand's wrench w at every step. Real-time if extra is.
+  template <class Extra>
+  SimulatorStatus advance(Extra&& extra) noexcept {
+    const SimulatorStatus s = hold(extra);
+    if (opt_.delay_one_period) applied_ = command_;
+    return s;
+  }
+
   /// Physics steps per control period.
   int stepsPerCycle() const noexcept { return steps_per_cycle_; }
+  /// Physics steps taken since construction.
+  long physicsSteps() const noexcept { return steps_taken_; }
   /// The last sample given to the controller.
   const SensorReadings& readings() const noexcept { return readings_; }
   /// The command the drives applied during the last period.
@@ -113,9 +135,7 @@ SimulatorStatus Runner::cycle(Control&& control, Extra&& extra) noexcept {
   sensors_.sample(sim_, readings_);
   control(static_cast<const SensorReadings&>(readings_), command_);
   if (!opt_.delay_one_period) applied_ = command_;
-  const SimulatorStatus s = hold(extra);
-  if (opt_.delay_one_period) applied_ = command_;
-  return s;
+  return advance(extra);
 }
 
 template <class Control, class Observe, class Extra>

@@ -38,6 +38,8 @@ class DriveBackend {
   virtual BackendStatus advance() noexcept { return BackendStatus::Ok; }
   /// Simulations only: the true state of the device; nullptr on hardware.
   virtual const SimulatorState* trueState() const noexcept { return nullptr; }
+  /// Simulations only: the true cable tensions and wrenches of that state; nullptr on hardware.
+  virtual const SimulatorOutputs* trueOutputs() const noexcept { return nullptr; }
 };
 
 /// A fault to inject into the simulated device at a simulated time.
@@ -84,6 +86,7 @@ class SimulatedBackend final : public DriveBackend {
   BackendStatus write(const DriveCommand& c) noexcept override;
   BackendStatus advance() noexcept override;
   const SimulatorState* trueState() const noexcept override { return &sim_.state(); }
+  const SimulatorOutputs* trueOutputs() const noexcept override { return &sim_.outputs(); }
 
   /// Adds a fault to inject (offline: before the run).
   void inject(const FaultInjection& f);

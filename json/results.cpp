@@ -1,0 +1,97 @@
+// The JSON form of results (results.hpp).
+#include "cablekit_json/results.hpp"
+
+namespace cablekit {
+namespace {
+
+template <class V>
+nlohmann::json array(const V& v) {
+  nlohmann::json j = nlohmann::json::array();
+  for (Eigen::Index i = 0; i < v.size(); ++i) j.push_back(v[i]);
+  return j;
+}
+
+}  // namespace
+
+nlohmann::json toJson(const ErrorStatistics& s) {
+  return {{"count", s.count},
+          {"mean_absolute", s.mean_absolute},
+          {"rms", s.rms},
+          {"standard_deviation", s.standard_deviation},
+          {"max_absolute", s.max_absolute}};
+}
+
+nlohmann::json toJson(const TrackingErrors& e) {
+  return {{"position", toJson(e.position)}, {"orientation", toJson(e.orientation)}};
+}
+
+nlohmann::json poseJson(MotionPattern m, const Pose& p) {
+  nlohmann::json j = nlohmann::json::object();
+  const auto names = poseCoordinateNames(m);
+  for (int k = 0; k < dof(m); ++k) j[names[static_cast<size_t>(k)]] = p[k];
+  return j;
+}
+
+nlohmann::json toJson(MotionPattern m, const PoseMeasure& p) {
+  const Iso9283Result& iso = p.iso;
+  const AxisRepeatability& ax = p.axes;
+  nlohmann::json j = {{"pose", p.id},
+                      {"commanded", poseJson(m, p.commanded)},
+                      {"count", iso.count},
+                      {"times", p.times},
+                      {"barycentre", array(iso.barycentre)},
+                      {"accuracy", iso.accuracy},
+                      {"accuracy_axes", array(iso.accuracy_axes)},
+                      {"mean_distance", iso.mean_distance},
+                      {"distance_deviation", iso.distance_deviation},
+                      {"repeatability", iso.repeatability},
+                      {"axis_repeatability", array(ax.repeatability)},
+                      {"axis_mean_deviation", array(ax.mean_deviation)},
+                      {"axis_deviation_sd", array(ax.deviation_sd)}};
+  if (iso.accuracy_angles.size() > 0) {
+    j["accuracy_angles"] = array(iso.accuracy_angles);
+    j["repeatability_angles"] = array(iso.repeatability_angles);
+  }
+  return j;
+}
+
+nlohmann::json toJson(MotionPattern m, const std::vector<PoseMeasure>& p) {
+  nlohmann::json a = nlohmann::json::array();
+  for (const PoseMeasure& x : p) a.push_back(toJson(m, x));
+  return a;
+}
+
+nlohmann::json toJson(const RobotModel& model, const TensionExtrema& e) {
+  return {{"max_tension", e.max},
+          {"max_tension_cable", model.numCables() ? model.cable(e.max_cable).name : ""},
+          {"min_tension", e.min}};
+}
+
+nlohmann::json toJson(const ControllerSpec& spec, const ControllerCounters& c) {
+  nlohmann::json j = {{"saturated_cycles", c.saturated}, {"controller_faults", c.faults}};
+  if (c.faults > 0) j["first_controller_fault"] = c.first_fault;
+  if (spec.type != ControllerType::Joint) {
+    j["scaled_cycles"] = c.scaled;
+    j["clamped_cycles"] = c.clamped;
+    j["exceeded_cycles"] = c.exceeded;
+    j["stale_pose_cycles"] = c.stale_pose;
+  }
+  if (spec.track_blocks) j["block_at_limit_cycles"] = c.block_at_limit;
+  return j;
+}
+
+nlohmann::json summaryJson(const Session& s, SessionStatus status) {
+  const Controller& c = s.controller();
+  const SessionCounters& n = s.counters();
+  return {{"status", toString(status)},
+          {"cycles", n.cycles},
+          {"planned_cycles", s.plannedCycles()},
+          {"time", s.time()},
+          {"limited_cycles", n.limited},
+          {"controller_not_ok_cycles", n.controller_not_ok},
+          {"controller",
+           {{"type", toString(c.spec().type)}, {"counters", toJson(c.spec(), c.counters())}}},
+          {"ok", status == SessionStatus::Ok && c.counters().faults == 0}};
+}
+
+}  // namespace cablekit
