@@ -246,10 +246,6 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   }
   SimulatorOptions so;
   so.time_step = 1.0 / a.physics_rate;
-  // Joint control: light cable damping; torque-mode force control: the damping of the closed-loop
-  // wall experiment (tests/test_control_wall_experiment.cpp), which damps the cable-drum modes.
-  so.cable_damping_time = a.controller == "joint" ? 1e-3 : 4e-2;
-  so.viscous_friction = a.controller == "joint" ? 0.0 : 1e-4;
   if (a.drive == "voltage") {
     if (a.controller != "joint")
       throw Error(
@@ -262,6 +258,20 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
       throw Error(fmt::format("--current-limit {}: must be > 0 (A)", a.current_limit));
     if (a.pwm_bits < 0 || a.pwm_bits > 16)
       throw Error(fmt::format("--pwm-bits {}: must be in [0, 16] (0: continuous)", a.pwm_bits));
+  }
+  // One plant whoever controls it (runner_backend.hpp plantOptions: the closed-loop experiments'
+  // 40 ms of cable damping where the physics step allows it, a viscous winch friction of 1e-4),
+  // or --cable-damping and --friction.
+  so = plantOptions(model, so);
+  if (!std::isnan(a.cable_damping)) {
+    if (!(std::isfinite(a.cable_damping) && a.cable_damping >= 0))
+      throw Error(fmt::format("--cable-damping {}: must be finite and >= 0 (s)", a.cable_damping));
+    so.cable_damping_time = a.cable_damping;
+  }
+  if (!std::isnan(a.friction)) {
+    if (!(std::isfinite(a.friction) && a.friction >= 0))
+      throw Error(fmt::format("--friction {}: must be finite and >= 0 (N m s/rad)", a.friction));
+    so.viscous_friction = a.friction;
   }
   Simulator sim(model, so);
   RunOptions ro;
@@ -352,6 +362,8 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
               {"control_rate", a.control_rate},
               {"hand", hand},
               {"plane_tilt", model.planeTilt()},
+              {"cable_damping_time", so.cable_damping_time},
+              {"viscous_friction", so.viscous_friction},
               {"repeat", a.repeat},
               {"duration", duration},
               {"simulated_time", simulated},
@@ -375,6 +387,8 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
       "tilt {} deg\n",
       model.name(), exName, a.controller, num(a.physics_rate), num(a.control_rate), hand,
       num(model.planeTilt() / kDeg));
+  fmt::print("plant: cable damping time {} ms, viscous winch friction {} N m s/rad\n",
+             num(so.cable_damping_time * 1e3, 4), num(so.viscous_friction));
   fmt::print("simulated {} s in {} s wall time: real-time factor {}\n", num(simulated),
              num(wall, 3), num(rtf, 3));
   if (status != SimulatorStatus::Ok) fmt::print("simulator stopped: {}\n", toString(status));
@@ -432,6 +446,9 @@ void addSimulateCommands(CLI::App& app, int& rc) {
   c->add_option("--repeat", a->repeat, "cycles of the exercise (ISO 9283 needs >= 2)")
       ->capture_default_str();
   c->add_option("--tilt", a->tilt_deg, "table tilt replacing the robot file's (deg)");
+  c->add_option("--cable-damping", a->cable_damping,
+                "cable damping time (s; default 0.04 where the physics step allows it)");
+  c->add_option("--friction", a->friction, "viscous winch friction (N m s/rad; default 1e-4)");
   c->add_option("--out", a->out, "write STEM.csv and STEM_{path,errors,tensions,...}.{png,svg}");
   // Hand.
   c->add_option("--hand", a->hand,

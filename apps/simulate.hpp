@@ -36,6 +36,9 @@ struct SimulateArgs {
   double duration = 0.0;
   int repeat = 1;
   double tilt_deg = kUnset;  ///< Table tilt replacing the robot file's (deg).
+  /// The plant, whoever controls it: cable damping time (s) and viscous winch friction
+  /// (N m s/rad); unset: plantOptions() (40 ms capped by the stiffest mode, 1e-4).
+  double cable_damping = kUnset, friction = kUnset;
   std::string out;
   // Hand.
   std::string hand;  ///< Empty: follow for wall, none otherwise.

@@ -30,7 +30,7 @@ CASES=(
 
 blank() {  # the wall-clock figures
   sed -E -e 's/^(simulated [^ ]+ s in ).*$/\1<wall>/' \
-    -e 's/^( *"(wall_time|real_time_factor)": ).*$/\1<wall>,/'
+    -e 's/^( *"(wall_time|real_time_factor)": )[^,]*(,?)$/\1"<wall>"\3/'
 }
 
 record() {
