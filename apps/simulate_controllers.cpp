@@ -340,15 +340,7 @@ class TunnelSim final : public ForceSim {
       targets_.push_back(readPoint(a.target_mm, "--target"));
     } else {
       // The exercise's rest points after its start (polygon_sophia3: the vertices, then home).
-      const Trajectory& tr = s.exercise;
-      Vec2 last(tr.poses()(0, 0), tr.poses()(1, 0));
-      for (int k = 1; k < tr.size(); ++k) {
-        const Vec2 p(tr.poses()(0, k), tr.poses()(1, k));
-        if (tr.velocities().col(k).norm() < 1e-9 && (p - last).norm() > 1e-6) {
-          targets_.push_back(p);
-          last = p;
-        }
-      }
+      for (const Pose& p : restTargets(s.exercise)) targets_.push_back({p[0], p[1]});
       if (targets_.empty())
         throw Error(fmt::format("--exercise {}: has no rest point to reach; give --target",
                                 s.exercise_name));

@@ -241,6 +241,10 @@ TEST(SessionMeasures, RestKnotsAndTheirVisitsAcrossRepeats) {
   p << 0, 1, 1, 0, 0, 0, 0, 0;
   const Trajectory t(MotionPattern::PlanarPoint, {0, 1, 2, 3}, p, v);
   EXPECT_EQ(restKnots(t), (std::vector<int>{2, 3}));
+  const std::vector<Pose> targets = restTargets(t);  // (1, 0), then back at (0, 0)
+  ASSERT_EQ(targets.size(), 2u);
+  EXPECT_EQ(targets[0][0], 1.0);
+  EXPECT_EQ(targets[1][0], 0.0);
   // Two cycles of T = 3 s at 0.5 s: times 2, 3, 5, 6 -> rows 3, 5, 9, 11 (row k ends at (k+1) h).
   const std::vector<PoseVisit> vs = restPointVisits(t, 2, 0.5, 11);
   ASSERT_EQ(vs.size(), 3u);  // row 11 is outside 11 rows

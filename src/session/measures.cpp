@@ -40,6 +40,20 @@ std::vector<int> restKnots(const Trajectory& traj) {
   return k;
 }
 
+std::vector<Pose> restTargets(const Trajectory& traj) {
+  std::vector<Pose> out;
+  if (traj.size() == 0) return out;
+  Pose last = traj.poses().col(0);
+  for (int k = 1; k < traj.size(); ++k) {
+    const Pose p = traj.poses().col(k);
+    if (traj.velocities().col(k).norm() < 1e-9 && (p - last).norm() > 1e-6) {
+      out.push_back(p);
+      last = p;
+    }
+  }
+  return out;
+}
+
 std::vector<PoseVisit> restPointVisits(const Trajectory& traj, int repeat, double period,
                                        long rows) {
   std::vector<PoseVisit> v;

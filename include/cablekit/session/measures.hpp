@@ -23,6 +23,9 @@ TrackingErrors trackingErrors(MotionPattern m, const SessionRecord& r,
 /// Knots of an exercise at rest at the end of a hold after its start (velocity 0 and the next
 /// knot moving, or the last knot): the poses ISO 9283 measures.
 std::vector<int> restKnots(const Trajectory& t);
+/// The targets of an exercise's reaching tasks: its poses at rest after the start, each more than
+/// 1 um from the previous one (polygon_sophia3: the vertices, then home).
+std::vector<Pose> restTargets(const Trajectory& t);
 
 /// A commanded pose attained at one row of a record.
 struct PoseVisit {
