@@ -263,6 +263,18 @@ int cmdRun(const RunArgs& a) {
     }
   }
   const std::string ctlName = toString(cs.type);
+  // The controllers an exercise may switch to: those whose options hold for this robot.
+  std::string unusable;
+  for (const ControllerType t :
+       {ControllerType::Joint, ControllerType::Force, ControllerType::Tunnel}) {
+    ControllerSpec s = cs;
+    s.type = t;
+    if (t == cs.type) continue;
+    if (const std::string e = s.validate(model); e.empty())
+      ro.alternatives.push_back(t);
+    else
+      unusable += fmt::format("; {}: {}", toString(t), e);
+  }
 
   // The simulated device.
   Pose start = model.home();
@@ -419,11 +431,23 @@ int cmdRun(const RunArgs& a) {
     }
     HostCommand h = s.host;
     if (s.cmd == "exercise") {
-      if (!s.until.empty() && s.until != ctlName)
-        throw Error(
-            fmt::format("{}:{}: exercise {} asks for the {} controller; this run uses {} "
-                        "(choose it with --controller)",
-                        scriptName, s.line, s.exercise, s.until, ctlName));
+      if (!s.until.empty()) {
+        const auto t = parseControllerType(s.until);
+        const bool built =
+            t && (*t == cs.type || std::find(ro.alternatives.begin(), ro.alternatives.end(), *t) !=
+                                       ro.alternatives.end());
+        if (!built)
+          throw Error(fmt::format(
+              "{}:{}: exercise {}: controller {} is not one this robot can use ({}{}{})",
+              scriptName, s.line, s.exercise, s.until, ctlName, ro.alternatives.empty() ? "" : ", ",
+              [&] {
+                std::string v;
+                for (const ControllerType a : ro.alternatives)
+                  v += (v.empty() ? "" : ", ") + std::string(toString(a));
+                return v + unusable;
+              }()));
+        h.controller = *t;
+      }
       exercises.push_back(loadTrajectory(s.exercise));
       const ExerciseCheck chk = checkExercise(model, exercises.back());
       if (!chk.ok()) {
@@ -605,7 +629,8 @@ int cmdRun(const RunArgs& a) {
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
-               rt.cycles(), rows.empty() ? 0.0 : rows.back().time, toString(rt.state()), ctlName);
+               rt.cycles(), rows.empty() ? 0.0 : rows.back().time, toString(rt.state()),
+               toString(rt.controller().spec().type));
     if (rt.calibrated()) fmt::print("pose estimate vs truth at the end: {:.4f} mm\n", estErr * 1e3);
     fmt::print(
         "largest tension sent to a drive {:.4g} N (f_max {:.4g} N); brakes engaged in {} "

@@ -196,5 +196,67 @@ TEST(RestTensions, BalanceTheWeightWithinTheDeviceBoundsAndFailOutOfReach) {
   }
 }
 
+// A task may name its controller: Sophia-3 reaches a point under joint control, then home again in
+// the tunnel, without a fault; a controller the runtime was not built with is refused with the
+// reason, and nothing changes.
+TEST(RuntimeSophia3, TasksSwitchBetweenTheControllersTheRuntimeWasBuiltWith) {
+  RuntimeRig r("sophia3", 2);
+  r.options.alternatives = {ControllerType::Joint};
+  r.runtime = std::make_unique<Runtime>(r.model, *r.backend, r.options);
+  ASSERT_TRUE(r.calibrate());
+  auto task = [&](const Pose& target, ControllerType type) {
+    HostCommand c;
+    c.event = E::StartTask;
+    c.target = target;
+    c.controller = type;
+    c.id = r.next_id++;
+    r.runtime->command(c);
+    r.run(1);
+  };
+  // Runs until the runtime reports the target reached (true) or `timeout` s pass.
+  auto reached = [&](double timeout) {
+    const size_t from = r.events.size();
+    for (long k = 0; k < std::lround(timeout / r.device.period); ++k) {
+      r.run(1);
+      for (size_t i = from; i < r.events.size(); ++i)
+        if (r.events[i].kind == RuntimeEvent::Kind::Info &&
+            std::string(r.events[i].cause) == "target reached")
+          return true;
+    }
+    return false;
+  };
+  Pose right = r.model.home();
+  right[0] += 0.03;
+  task(right, ControllerType::Joint);
+  ASSERT_EQ(r.runtime->state(), S::TrajectoryControl);
+  EXPECT_EQ(r.runtime->controller().spec().type, ControllerType::Joint);
+  ASSERT_TRUE(reached(10.0));
+  EXPECT_LT((r.backend->trueState()->pose.head(2) - right.head(2)).norm(), 0.006);
+  r.send(E::TaskReached);
+  ASSERT_EQ(r.runtime->state(), S::TaskCompleted);
+  task(r.model.home(), ControllerType::Tunnel);
+  EXPECT_EQ(r.runtime->state(), S::TrajectoryControl);
+  EXPECT_EQ(r.runtime->controller().spec().type, ControllerType::Tunnel);
+  ASSERT_TRUE(reached(20.0)) << toString(r.runtime->state()) << " true "
+                             << r.backend->trueState()->pose.transpose() << " reference "
+                             << r.runtime->controller().reference().transpose() << " task "
+                             << r.runtime->task() << "/" << r.runtime->tasks();
+  EXPECT_LT((r.backend->trueState()->pose.head(2) - r.model.home().head(2)).norm(), 0.026);
+  r.send(E::TaskReached);
+  ASSERT_EQ(r.runtime->state(), S::TaskCompleted);
+  EXPECT_TRUE(r.of(RuntimeEvent::Kind::Fault).empty());
+  // Not built with the force controller: refused, still completed, still the tunnel.
+  const size_t before = r.events.size();
+  task(right, ControllerType::Force);
+  EXPECT_EQ(r.runtime->state(), S::TaskCompleted);
+  EXPECT_EQ(r.runtime->controller().spec().type, ControllerType::Tunnel);
+  bool refused = false;
+  for (size_t k = before; k < r.events.size(); ++k)
+    refused = refused ||
+              (r.events[k].kind == RuntimeEvent::Kind::Command &&
+               r.events[k].outcome == RuleKind::Refused &&
+               std::string(r.events[k].cause).find("without that controller") != std::string::npos);
+  EXPECT_TRUE(refused);
+}
 }  // namespace
 }  // namespace cablekit

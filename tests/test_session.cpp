@@ -72,6 +72,7 @@ class FixedTensions final : public Controller {
   const Pose& reference() const noexcept override { return pose_; }
   const CableVector& tensions() const noexcept override { return f_; }
   const BlockVector& blocks() const noexcept override { return blocks_; }
+  void setBlocks(const BlockVector& s) noexcept override { blocks_ = s; }
 
  private:
   const DriveMap& d_;

@@ -175,6 +175,12 @@ BlockAxes::BlockAxes(const RobotModel& model, const ControllerSpec& spec)
   tracker_.reset(blocks_);
 }
 
+void BlockAxes::reset(const BlockVector& s) noexcept {
+  if (s.size() != blocks_.size() || !s.allFinite()) return;
+  blocks_ = s;
+  tracker_.reset(s);
+}
+
 const BlockVector& BlockAxes::cycle(const SensorReadings& in, const Pose& x, double dt,
                                     DriveCommand& out, long& at_limit) noexcept {
   if (!track_) return blocks_;

@@ -164,7 +164,16 @@ Runtime::Runtime(const RobotModel& model, DriveBackend& backend, const RuntimeOp
   if (std::abs(period_ * dev_.control_rate - 1.0) > 1e-6)
     throw Error(fmt::format("runtime: the backend runs at {} Hz, the device description says {} Hz",
                             1.0 / period_, dev_.control_rate));
-  ctl_ = makeController(model, drives_, runtimeSpec(model, opt_, period_));
+  ControllerSpec spec = runtimeSpec(model, opt_, period_);
+  ctls_[static_cast<size_t>(spec.type)] = makeController(model, drives_, spec);
+  ctl_ = ctls_[static_cast<size_t>(spec.type)].get();
+  for (const ControllerType t : opt_.alternatives) {
+    if (ctls_[static_cast<size_t>(t)]) continue;
+    spec.type = t;
+    if (const std::string e = spec.validate(model); !e.empty())
+      throw Error(fmt::format("runtime: the {} controller: {}", toString(t), e));
+    ctls_[static_cast<size_t>(t)] = makeController(model, drives_, spec);
+  }
   if (dev_.calibration.kind == CalibrationKind::TablePoint)
     involute_ = std::make_unique<PoseEstimator>(model, drives_,
                                                 estimatorOptions(dev_, drives_, period_, true));
@@ -371,6 +380,20 @@ void Runtime::apply(const HostCommand& c) noexcept {
   const S before = sm_.state();
   if (c.event == E::StartTask) {
     const StateRule r = SafetyStateMachine::rule(dev_.calibration.kind, before, c.event);
+    if (r.kind == RuleKind::Transition && c.controller && *c.controller != ctl_->spec().type) {
+      Controller* next = ctls_[static_cast<size_t>(*c.controller)].get();
+      if (!next) {
+        e.outcome = RuleKind::Refused;
+        e.cause = "the runtime was built without that controller (RuntimeOptions::alternatives)";
+        emit(e);
+        return;
+      }
+      // From where the end-effector is, holding it there until the task's goal is set.
+      CableVector f;
+      next->setBlocks(in_.block);
+      next->warmStart(x_, f);
+      ctl_ = next;
+    }
     if (r.kind == RuleKind::Transition) {
       if (c.exercise) {
         exercise_ = c.exercise;

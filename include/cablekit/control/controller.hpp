@@ -15,10 +15,10 @@
 #include "cablekit/control/force_field.hpp"
 #include "cablekit/control/joint_pid.hpp"
 #include "cablekit/control/pose_estimator.hpp"
-#include "cablekit/trajectory/trajectory.hpp"
 #include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/model/drive_io.hpp"
+#include "cablekit/trajectory/trajectory.hpp"
 
 namespace cablekit {
 
@@ -117,6 +117,9 @@ class Controller {
   virtual const CableVector& tensions() const noexcept = 0;
   /// The blocks of the last cycle's kinematics.
   virtual const BlockVector& blocks() const noexcept = 0;
+  /// Where the blocks are (homed frame), for the next warm start; tracking restarts from there.
+  /// Real-time.
+  virtual void setBlocks(const BlockVector& s) noexcept = 0;
   /// Counters since construction.
   const ControllerCounters& counters() const noexcept { return counters_; }
   /// The spec it was built from.

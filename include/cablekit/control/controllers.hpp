@@ -37,6 +37,8 @@ class BlockAxes {
                            long& at_limit) noexcept;
   /// The blocks of the last cycle.
   const BlockVector& blocks() const noexcept { return blocks_; }
+  /// The blocks are at s (of the robot's size, else ignored); tracking restarts from there.
+  void reset(const BlockVector& s) noexcept;
   bool tracking() const noexcept { return track_; }
 
  private:
@@ -60,6 +62,7 @@ class JointController final : public Controller {
   const Pose& reference() const noexcept override { return ref_.pose; }
   const CableVector& tensions() const noexcept override { return jc_.f_ff; }
   const BlockVector& blocks() const noexcept override { return axes_.blocks(); }
+  void setBlocks(const BlockVector& s) noexcept override { axes_.reset(s); }
   /// Largest |PWM duty| commanded (voltage drives).
   double peakDuty() const noexcept { return peak_duty_; }
   /// The last cycle's set-points and torques.
@@ -87,6 +90,7 @@ class ForceControllerBase : public Controller {
   const Pose& pose() const noexcept override { return x_; }
   const CableVector& tensions() const noexcept override { return cmd_.f; }
   const BlockVector& blocks() const noexcept override { return axes_.blocks(); }
+  void setBlocks(const BlockVector& s) noexcept override { axes_.reset(s); }
   /// The last cycle's tension distribution.
   const ForceCommand& command() const noexcept { return cmd_; }
   /// The distribution's bounds and options.

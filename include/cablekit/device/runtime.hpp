@@ -7,6 +7,7 @@
 
 #include <array>
 #include <memory>
+#include <optional>
 #include <string>
 #include <vector>
 
@@ -25,6 +26,9 @@ struct RuntimeOptions {
   /// The controller of tasks and exercises (tunnel for Sophia-3, joint for CUBE^2 and Ennaiem);
   /// its period is the backend's.
   ControllerSpec controller;
+  /// Further controller types a start_task may switch to (HostCommand::controller), built with
+  /// `controller`'s options at construction so that switching allocates nothing.
+  std::vector<ControllerType> alternatives;
   /// A tunnel task is reached within the tunnel's end circle plus this (m); a joint task within
   /// this of its target once its reference has arrived.
   double reach_tolerance = 0.005;
@@ -42,6 +46,9 @@ struct HostCommand {
   /// StartTask of a whole exercise: the trajectory (must outlive the run); its tasks follow one
   /// another, each ended when the end-effector reaches its target.
   const Trajectory* exercise = nullptr;
+  /// StartTask: the controller of the task (one of RuntimeOptions' controllers); empty: the one
+  /// in use. Switching happens only from waiting for commands or task completed.
+  std::optional<ControllerType> controller;
   int id = 0;  ///< Echoed in the outcome event.
 };
 
@@ -144,7 +151,8 @@ class Runtime {
   DriveMap drives_;
   SafetyStateMachine sm_;
   FaultMonitor monitor_;
-  std::unique_ptr<Controller> ctl_;
+  std::array<std::unique_ptr<Controller>, 4> ctls_;  // by ControllerType
+  Controller* ctl_ = nullptr;                        // the one in use
   PoseEstimator estimator_;
   std::unique_ptr<PoseEstimator> involute_;  // thesis 5.6.1, the second calibration step
   KinematicsData kin_;
