@@ -7,6 +7,9 @@ set -euo pipefail
 cd "$(dirname "$0")/.."
 jobs="${CABLEKIT_JOBS:-2}"
 export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
+# Depend mode: on a miss ccache takes the headers from the compiler's .d file instead of running
+# the preprocessor first (0.3-0.5 s per test source, measured); hits are the same direct-mode hits.
+export CCACHE_DEPEND="${CCACHE_DEPEND:-true}"
 
 # stage NAME COMMAND...: runs COMMAND and records its wall seconds and the user+sys seconds of
 # the processes it ran (bash's `times`, children of this shell); the table is printed at exit.
