@@ -23,6 +23,16 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# lld (Debian lld, scripts/install-deps.sh) links the large test executables faster than GNU ld;
+# -DCABLEKIT_LLD=OFF keeps the compiler's default linker.
+option(CABLEKIT_LLD "Link with lld when ld.lld is installed" ON)
+if(CABLEKIT_LLD)
+  find_program(CABLEKIT_LLD_PROGRAM ld.lld)
+  if(CABLEKIT_LLD_PROGRAM)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)

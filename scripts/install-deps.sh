@@ -1,11 +1,12 @@
 #!/usr/bin/env bash
 # Installs, from Debian 12 packages only, exactly what cablekit's build and tests need.
 # Idempotent: packages already present are left alone and nothing is fetched for them.
-# clang and libclang-rt-14-dev (libFuzzer, which clang only recommends) build the fuzz targets.
+# clang and libclang-rt-14-dev (libFuzzer, which clang only recommends) build the fuzz targets;
+# lld links (CMakeLists.txt, CABLEKIT_LLD).
 set -euo pipefail
 
 packages=(
-  cmake g++ make ccache pkg-config clang-format
+  cmake g++ make ccache lld pkg-config clang-format
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev libglpk-dev
   gnuplot-nox libpagmo-dev libtinyxml2-dev
