@@ -48,8 +48,12 @@ stage release-test ctest --test-dir build -j"$jobs" --output-on-failure
 if [ "${CABLEKIT_SKIP_SANITIZERS:-0}" != "1" ]; then
   # Warnings are enforced by the Release build above; GCC's flow warnings give false positives
   # under the sanitizers' instrumentation (std::regex, std::function), so they do not fail this one.
-  stage asan-configure cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo -DBUILD_TESTING=ON \
-    -DCABLEKIT_SANITIZE=ON -DCABLEKIT_WERROR=OFF
+  # -O1 with line tables only (-g1): the sanitizers' checks are the same and their reports keep
+  # file:line in every frame; measured on src/design/task.cpp: 40 CPU s instead of 76 with
+  # RelWithDebInfo's -O2 -g, a 7.6 MB object instead of 34 MB.
+  stage asan-configure cmake -S . -B build-asan -DCMAKE_BUILD_TYPE=RelWithDebInfo \
+    "-DCMAKE_CXX_FLAGS_RELWITHDEBINFO=-O1 -g1 -DNDEBUG" \
+    -DBUILD_TESTING=ON -DCABLEKIT_SANITIZE=ON -DCABLEKIT_WERROR=OFF
   stage asan-build cmake --build build-asan -j"$jobs"
   ASAN_OPTIONS=detect_leaks=1:abort_on_error=1 UBSAN_OPTIONS=print_stacktrace=1:halt_on_error=1 \
     stage asan-test ctest --test-dir build-asan -j"$jobs" --output-on-failure -E 'consumer|NoHeap|FaultTable'
