@@ -60,8 +60,10 @@ if(CABLEKIT_BUILD_FUZZERS)
     message(FATAL_ERROR "CABLEKIT_BUILD_FUZZERS needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   # -O1: quick to build (the fuzz tree is built in every test run) and still fast to fuzz.
+  # Line tables only (the last -g option wins over the Debug build type's -g): the reports keep
+  # file:line in every frame, without the full debug info's compile and link time.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined -g -O1)
+                      -fno-sanitize-recover=undefined -gline-tables-only -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
