@@ -23,6 +23,16 @@ if(CCACHE_PROGRAM)
   set(CMAKE_CXX_COMPILER_LAUNCHER "${CCACHE_PROGRAM}")
 endif()
 
+# lld (Debian lld, scripts/install-deps.sh) links the large test executables faster than GNU ld;
+# -DCABLEKIT_LLD=OFF keeps the compiler's default linker.
+option(CABLEKIT_LLD "Link with lld when ld.lld is installed" ON)
+if(CABLEKIT_LLD)
+  find_program(CABLEKIT_LLD_PROGRAM ld.lld)
+  if(CABLEKIT_LLD_PROGRAM)
+    add_link_options(-fuse-ld=lld)
+  endif()
+endif()
+
 find_package(Eigen3 3.4 REQUIRED NO_MODULE)
 find_package(yaml-cpp REQUIRED)
 find_package(nlohmann_json 3.10 REQUIRED)
@@ -50,8 +60,10 @@ if(CABLEKIT_BUILD_FUZZERS)
     message(FATAL_ERROR "CABLEKIT_BUILD_FUZZERS needs clang: configure with -DCMAKE_CXX_COMPILER=clang++")
   endif()
   # -O1: quick to build (the fuzz tree is built in every test run) and still fast to fuzz.
+  # Line tables only (the last -g option wins over the Debug build type's -g): the reports keep
+  # file:line in every frame, without the full debug info's compile and link time.
   add_compile_options(-fsanitize=fuzzer-no-link,address,undefined -fno-omit-frame-pointer
-                      -fno-sanitize-recover=undefined -g -O1)
+                      -fno-sanitize-recover=undefined -gline-tables-only -O1)
   add_link_options(-fsanitize=address,undefined)
 endif()
 
