@@ -96,7 +96,16 @@ void BM_RuntimeCycle_Sophia3Tunnel(benchmark::State& s) {
 void BM_RuntimeCycle_Cube2Joint(benchmark::State& s) {
   runtimeCycle(s, "cube2");
 }
-BENCHMARK(BM_RuntimeCycle_Sophia3Tunnel)->UseManualTime()->Unit(benchmark::kMicrosecond);
-BENCHMARK(BM_RuntimeCycle_Cube2Joint)->UseManualTime()->Unit(benchmark::kMicrosecond);
+// A fixed 20000 cycles (40 s of Sophia-3, 20 s of CUBE^2) per run: the device stays in its task
+// (under_control = 1); much longer holds of Sophia-3's free-floating handle in the tunnel end in
+// a block following-error fault (docs/run.md, "Known limits").
+BENCHMARK(BM_RuntimeCycle_Sophia3Tunnel)
+    ->UseManualTime()
+    ->Iterations(20000)
+    ->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_RuntimeCycle_Cube2Joint)
+    ->UseManualTime()
+    ->Iterations(20000)
+    ->Unit(benchmark::kMicrosecond);
 
 }  // namespace

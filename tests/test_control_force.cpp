@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <cstdio>
 #include <numbers>
 
 #include "cablekit/control/drives.hpp"
@@ -220,6 +221,41 @@ TEST(ControlForceControl, PoseEstimatorLagsTheTensionsOfTheCompensation) {
     EXPECT_NEAR(est.lengths()[i], totalLength(m.cable(i), d.restLength(i, q[i]), f1[i]), 1e-12);
   o.tension_time_constant = -1;
   EXPECT_THROW(PoseEstimator(m, d, o), Error);
+}
+
+// Extrapolated warm starts (2 x_k - x_{k-1}): along CUBE^2's end-effector moving at constant
+// speed, the same poses (within the solve's tolerance) in fewer Levenberg-Marquardt iterations.
+TEST(ControlForceControl, PoseEstimatorExtrapolatedWarmStartTakesFewerIterations) {
+  const RobotModel m = loadRobot("cube2");
+  const DriveMap d(m);
+  PoseEstimatorOptions o;
+  o.elongation_compensation = false;
+  o.forward.residual_tolerance = 1e-9;
+  PoseEstimator plain(m, d, o);
+  o.extrapolate = true;
+  PoseEstimator ahead(m, d, o);
+  KinematicsData kin(m);
+  const int n = m.numCables();
+  long itPlain = 0, itAhead = 0;
+  Pose xp, xa;
+  for (int k = 0; k < 300; ++k) {
+    Pose x = m.home();
+    x[0] += 0.05 * k * 1e-3;  // 50 mm/s sampled at 1 kHz
+    x[2] -= 0.02 * k * 1e-3;
+    ASSERT_EQ(inverseKinematics(m, x, m.homeBlocks(), kin, kStructure), KinematicsStatus::Ok);
+    CableVector q(n);
+    for (int i = 0; i < n; ++i)
+      q[i] = d.motorAngle(i, cableRestLength(m.cable(i), kin.length[i], 0));
+    plain.estimate(q, CableVector(), m.homeBlocks(), xp);
+    ahead.estimate(q, CableVector(), m.homeBlocks(), xa);
+    itPlain += plain.result().iterations;
+    itAhead += ahead.result().iterations;
+    EXPECT_LT((xa.head(3) - x.head(3)).norm(), 1e-6) << k;
+    EXPECT_LT((xp.head(3) - x.head(3)).norm(), 1e-6) << k;
+  }
+  EXPECT_LT(itAhead, itPlain);
+  std::printf("LM iterations over 300 samples: %ld from the last pose, %ld extrapolated\n", itPlain,
+              itAhead);
 }
 
 TEST(ControlForceControl, PoseEstimatorCompensatesElongation) {

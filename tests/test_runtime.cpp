@@ -117,7 +117,11 @@ TEST(RuntimeCube2, RunsItsFourExercisesAfterAutotuning) {
     const Trajectory ex = loadTrajectory(name);
     r.send(E::StartTask, {}, &ex);
     ASSERT_EQ(r.runtime->state(), S::TrajectoryControl);
-    ASSERT_TRUE(r.until(S::TaskCompleted, ex.duration() + 10.0)) << toString(r.runtime->state());
+    const bool done = r.until(S::TaskCompleted, ex.duration() + 10.0);
+    for (const auto& e : r.of(RuntimeEvent::Kind::Fault))
+      ADD_FAILURE() << toString(e.fault.kind) << " at " << e.time << " s, cable " << e.fault.cable
+                    << ": " << e.fault.value << " against " << e.fault.threshold;
+    ASSERT_TRUE(done) << toString(r.runtime->state());
     r.wait(0.5);
     const Pose end = ex.poses().col(ex.size() - 1);
     EXPECT_LT((r.backend->trueState()->pose.head(3) - end.head(3)).norm(), 2e-3);

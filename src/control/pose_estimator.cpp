@@ -43,6 +43,7 @@ PoseEstimator::PoseEstimator(const RobotModel& model, const DriveMap& drives,
 
 void PoseEstimator::reset(const Pose& x) noexcept {
   if (x.size() == model_.dof() && x.allFinite()) last_ = x;
+  prev_.resize(0);
   tension_.resize(0);
 }
 
@@ -78,10 +79,15 @@ ForwardStatus PoseEstimator::estimate(const CableVector& q, const CableVector& f
     io.tension_b = 0.0;
     involuteForwardKinematics(model_, lengths_, a_, b_, io, result_);
   } else {
-    forwardKinematics(model_, lengths_, s, last_, opt_.forward, ws_, result_);
+    guess_ = last_;
+    if (opt_.extrapolate && prev_.size() == last_.size()) guess_ += last_ - prev_;
+    forwardKinematics(model_, lengths_, s, guess_, opt_.forward, ws_, result_);
   }
   const ForwardStatus st = result_.status;
-  if (st == ForwardStatus::Converged || st == ForwardStatus::Singular) last_ = result_.pose;
+  if (st == ForwardStatus::Converged || st == ForwardStatus::Singular) {
+    prev_ = last_;
+    last_ = result_.pose;
+  }
   x = last_;
   return st;
 }

@@ -65,6 +65,9 @@ PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drive
     o.forward.residual_tolerance = 0.5 * quantum;
     o.forward.step_tolerance = 1e-10;
   }
+  // Not extrapolated: with the tolerance above, an extrapolated warm start carries CUBE^2's drift
+  // along its near-singular direction from one sample to the next (the estimated speed then
+  // overshoots the over-speed limit in its exercises).
   if (involute) o.method = PoseEstimatorMethod::Involute;
   return o;
 }

@@ -28,6 +28,10 @@ struct PoseEstimatorOptions {
   /// force field (docs/control.md, "Elongation compensation in force control"); 0: as given.
   double tension_time_constant = 0.0;
   double period = 1e-3;  ///< Time between two estimates (s), for that lag.
+  /// LevenbergMarquardt: warm-start from the last two estimates extrapolated to this sample
+  /// (2 x_k - x_{k-1}) rather than from the last one: a moving end-effector then starts within
+  /// its acceleration's change of the solution.
+  bool extrapolate = false;
 
   /// For LevenbergMarquardt (cold_start is ignored). Default accept_residual 1 mm RMS: measured
   /// lengths of a redundant robot never agree exactly (elasticity laws, encoder counts).
@@ -69,6 +73,7 @@ class PoseEstimator {
   CableVector lengths_;
   CableVector tension_;  ///< The lagged tensions (empty until the first call).
   Pose last_;
+  Pose prev_, guess_;  // the estimate before last_ (extrapolation), the warm start
   int a_ = -1, b_ = -1;
 };
 
