@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -192,8 +193,9 @@ TEST(Cli, IndicesAndWorkspaceReproduceFeriba3) {
   const json c = runJson("indices feriba3 --json");
   EXPECT_NEAR(c.at("dexterity").get<double>(), 1.0, 1e-12);
   EXPECT_NEAR(c.at("inertial").get<double>(), 1.0, 1e-12);
-  const std::string stem =
-      (std::filesystem::temp_directory_path() / "cablekit_cli_feriba_dex").string();
+  const std::string stem = (std::filesystem::temp_directory_path() /
+                            ("cablekit_cli_feriba_dex-" + std::to_string(::getpid())))
+                               .string();
   const json w = runJson(
       "workspace feriba3 --json --index dexterity --circle 0,0,0.1125 --points 81 --out " + stem);
   EXPECT_NEAR(w["statistics"]["max"].get<double>(), 1.00, 0.01);
@@ -294,7 +296,8 @@ Csv readCsv(const std::string& path) {
 // --sweep worst over theta = -30, 0, 30 deg equals, point by point, the minimum of three runs at
 // fixed orientations (undefined if any of them is).
 TEST(Cli, WorkspaceSweepWorstIsTheMinimumOverFixedOrientations) {
-  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_sweep";
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_sweep-" +
+                          std::to_string(::getpid());
   std::filesystem::create_directories(dir);
   const CliRun s =
       run("workspace cddr --index dexterity --points 21 --sweep theta,-30,30,3 --out " + dir +
@@ -343,7 +346,8 @@ TEST(Cli, WorkspaceSweepWorstIsTheMinimumOverFixedOrientations) {
 // Fig. 4.1(b): --area-above 50 on Sophia-4 (its file's 5 N / 87 N) agrees with counting the CSV's
 // cells at or above 50 N, and the map is written with its exit points.
 TEST(Cli, AreaAboveMatchesTheCellCountOfTheCsv) {
-  const std::string stem = std::filesystem::temp_directory_path().string() + "/cablekit_cli_s4";
+  const std::string stem = std::filesystem::temp_directory_path().string() + "/cablekit_cli_s4-" +
+                           std::to_string(::getpid());
   const json j = runJson(
       "workspace sophia4 --index iF --area-above 50 --points 121 --rect "
       "-0.47,0.47,-0.36,0.27 --json --out " +
@@ -366,7 +370,8 @@ TEST(Cli, AreaAboveMatchesTheCellCountOfTheCsv) {
 // compare --maps: the 0 deg map's CSV restricted to the reference circle gives Table 2.1 again
 // (coarser grid: within 0.03), and every map is written as PNG and SVG.
 TEST(Cli, CompareMapsAtZeroReproduceTheTable) {
-  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_maps";
+  const std::string dir = std::filesystem::temp_directory_path().string() + "/cablekit_cli_maps-" +
+                          std::to_string(::getpid());
   std::filesystem::remove_all(dir);
   const json j =
       runJson("compare feriba3 --maps " + dir + " --orientations 0 --map-points 101 --json");

@@ -3,6 +3,7 @@
 #include <gtest/gtest.h>
 #include <sys/wait.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <cstdio>
@@ -31,7 +32,8 @@ json cliJson(const std::string& args) {
 
 /// A fresh scratch directory under the system temporary directory.
 std::string scratch(const std::string& name) {
-  const auto d = std::filesystem::temp_directory_path() / ("cablekit_cli_exercise_" + name);
+  const auto d = std::filesystem::temp_directory_path() /
+                 ("cablekit_cli_exercise_" + name + "-" + std::to_string(::getpid()));
   std::filesystem::remove_all(d);
   std::filesystem::create_directories(d);
   return d.string();

@@ -2,6 +2,7 @@
 // simulated robot, its files, and the errors of bad input.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <fstream>
 #include <sstream>
 
@@ -15,7 +16,8 @@ using cablekit::test::runJson;
 
 TEST(CliSimulate, FigureEightTracksWithinAMillimetreAndWritesItsFiles) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "cablekit_cli_simulate";
+  const fs::path dir =
+      fs::temp_directory_path() / ("cablekit_cli_simulate-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string stem = (dir / "fig8").string();

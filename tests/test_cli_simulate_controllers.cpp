@@ -3,6 +3,7 @@
 // operational PD with and without gravity compensation, ISO 9283 against the CSV, bad input.
 #include <gtest/gtest.h>
 
+#include <unistd.h>
 #include <array>
 #include <cmath>
 #include <filesystem>
@@ -173,7 +174,8 @@ TEST(CliSimulateForce, GravityCompensationRemovesTheSagOnTheTiltedTable) {
 
 TEST(CliSimulate, Iso9283RepeatabilityIsTheCsvsClosedForm) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "cablekit_cli_simulate_iso";
+  const fs::path dir =
+      fs::temp_directory_path() / ("cablekit_cli_simulate_iso-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string stem = (dir / "rep").string();
@@ -222,7 +224,8 @@ TEST(CliSimulate, Iso9283RepeatabilityIsTheCsvsClosedForm) {
 
 TEST(CliSimulate, ControllersWriteTheirPlots) {
   namespace fs = std::filesystem;
-  const fs::path dir = fs::temp_directory_path() / "cablekit_cli_simulate_plots";
+  const fs::path dir =
+      fs::temp_directory_path() / ("cablekit_cli_simulate_plots-" + std::to_string(::getpid()));
   fs::remove_all(dir);
   fs::create_directories(dir);
   const std::string stem = (dir / "w").string();
