@@ -201,6 +201,10 @@ json robotJson(const RobotModel& r) {
                    {"gear_ratio", c.winch.gear_ratio},
                    {"counts_per_turn", c.winch.counts_per_turn},
                    {"inertia", c.winch.inertia}};
+    // Motor limits only where the robot has them (absent: unlimited, as in the robot file).
+    if (std::isfinite(c.winch.max_torque)) cj["winch"]["max_torque"] = c.winch.max_torque;
+    if (std::isfinite(c.winch.max_speed)) cj["winch"]["max_speed"] = c.winch.max_speed;
+    if (std::isfinite(c.winch.brake_torque)) cj["winch"]["brake_torque"] = c.winch.brake_torque;
     cs.push_back(cj);
   }
   j["cable_list"] = cs;
@@ -213,6 +217,8 @@ json robotJson(const RobotModel& r) {
                   {"min", b.guide.min},
                   {"max", b.guide.max},
                   {"home", b.home}});
+    if (std::isfinite(b.max_speed)) bs.back()["max_speed"] = b.max_speed;
+    if (std::isfinite(b.max_acceleration)) bs.back()["max_acceleration"] = b.max_acceleration;
   }
   j["block_list"] = bs;
   return j;

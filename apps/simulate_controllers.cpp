@@ -59,7 +59,6 @@ ControllerSpec baseSpec(const SimSetup& s, ControllerType type) {
   c.period = s.dt;
   c.track_blocks = s.track_blocks;
   c.blocks = s.blocks;
-  c.block_max_speed = s.sim.options().block_servo.max_speed;
   c.winch_inertia_if_unknown = s.sim.options().winch_inertia_if_unknown;
   c.dc_motor = s.sim.options().dc_motor;
   return c;

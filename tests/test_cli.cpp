@@ -131,6 +131,14 @@ TEST(Cli, ShowAcceptsAPath) {
   EXPECT_EQ(j.at("name"), "planar_mixed");
   EXPECT_EQ(j.at("cable_list").size(), 6u);
   EXPECT_EQ(j.at("block_list").size(), 2u);
+  // Sophia-3's motor and axis limits (thesis Table 4.4, Sec. 4.4); none for ennaiem.
+  const json s = runJson("show sophia3 --json");
+  EXPECT_EQ(s.at("cable_list")[0].at("winch").at("max_torque"), 6.44);
+  EXPECT_NEAR(s.at("cable_list")[2].at("winch").at("max_speed").get<double>(), 523.599, 1e-3);
+  EXPECT_FALSE(s.at("cable_list")[0].at("winch").contains("brake_torque"));
+  EXPECT_EQ(s.at("block_list")[0].at("max_acceleration"), 7.5);
+  EXPECT_FALSE(
+      runJson("show ennaiem --json").at("cable_list")[0].at("winch").contains("max_torque"));
 }
 
 TEST(Cli, BadArgumentsGiveClearErrors) {

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <limits>
 #include <numbers>
 
 #include "cablekit/control/block_control.hpp"
@@ -187,8 +188,12 @@ TEST(ControlJoint, OptionsAreValidated) {
 }
 
 TEST(ControlBlock, TrackingKeepsTheLowerCableOrthogonalToTheGuide) {
-  // Thesis (3.24): the block follows x so that the lower cable stays orthogonal to its guide.
-  const RobotModel m = loadRobot("sophia3");
+  // Thesis (3.24): the block follows x so that the lower cable stays orthogonal to its guide
+  // (here without the block axis' own speed limit, so that every cycle reaches its target).
+  const RobotModel sophia3 = loadRobot("sophia3");
+  RobotSpec unlimited = sophia3.spec();
+  unlimited.blocks[0].max_speed = std::numeric_limits<double>::infinity();
+  const RobotModel m(unlimited);
   BlockTracker bt(m);
   KinematicsData k(m);
   const Vec3 dir = m.blocks()[0].guide.direction;
@@ -219,4 +224,12 @@ TEST(ControlBlock, TrackingKeepsTheLowerCableOrthogonalToTheGuide) {
   bad << std::nan(""), 0;
   EXPECT_EQ(slow.cycle(bad, 1e-3, s), BlockStatus::NonFinite);
   EXPECT_NEAR(s[0], m.homeBlocks()[0] + 1e-4, 1e-15);
+  // Without an option the block's own max_speed limits it: Sophia-3's 0.75 m/s (thesis 4.4).
+  BlockTracker own(sophia3);
+  EXPECT_EQ(own.cycle(x, 1e-3, s), BlockStatus::RateLimited);
+  EXPECT_NEAR(s[0], sophia3.homeBlocks()[0] + 0.75e-3, 1e-15);
+  // An option below it wins.
+  BlockTracker slower(sophia3, o);
+  EXPECT_EQ(slower.cycle(x, 1e-3, s), BlockStatus::RateLimited);
+  EXPECT_NEAR(s[0], sophia3.homeBlocks()[0] + 1e-4, 1e-15);
 }

@@ -297,6 +297,23 @@ TEST(DeviceDefaults, CompletedDeviceNamesTheKeyForSpecsBuiltInCode) {
   s.device = d;  // no proximity switch to home on
   msg = errorOf([&] { (void)RobotModel(s); });
   EXPECT_NE(msg.find("key 'device.calibration.homing_switch'"), std::string::npos) << msg;
+  // Motors of 100 rad/s: the default over-speed threshold (400 rad/s) comes down to theirs, and a
+  // threshold set above it is refused.
+  for (Cable& c : s.cables) c.winch.max_speed = 100;
+  s.device.reset();
+  EXPECT_EQ(RobotModel(s).device().limits.max_motor_speed, 100.0);
+  s.device = DeviceSpec{};   // a section that leaves the threshold at its default: also lowered,
+  const RobotModel slow(s);  // and written as lowered, so that the file reads back
+  EXPECT_EQ(slow.device().limits.max_motor_speed, 100.0);
+  EXPECT_EQ(loadRobotFromString(robotYaml(slow), "slow.yaml").device().limits.max_motor_speed,
+            100.0);
+  d = DeviceSpec{};
+  d.limits.max_motor_speed = 150;
+  s.device = d;
+  msg = errorOf([&] { (void)RobotModel(s); });
+  EXPECT_NE(msg.find("key 'device.limits.max_motor_speed': 150 rad/s is above every motor's"),
+            std::string::npos)
+      << msg;
 }
 
 // ---------------------------------------------------------------------------------------------
@@ -457,6 +474,10 @@ TEST_P(DeviceConsistency, TheSpeedLimitIsWithinTheMotorLimit) {
         << r.cable(i).name;
   }
   EXPECT_LE(d.faults.free_run_speed, d.limits.max_motor_speed);
+  // The over-speed threshold is one a motor can reach: at most the fastest motor's physical limit.
+  double fastest = 0;
+  for (const Cable& c : r.cables()) fastest = std::max(fastest, c.winch.max_speed);
+  EXPECT_LE(d.limits.max_motor_speed, fastest);
 }
 
 TEST_P(DeviceConsistency, SwitchesSitInsideTheTravelAndCatchOverrunsFirst) {
@@ -588,6 +609,10 @@ const std::vector<BadDevice> kBadDevices = {
      "device.limits.workspace.min_mm_deg",
      {"x = -0.15 lies outside the robot's workspace box"}},
     {"negative_speed", 13, "device.limits.max_speed", {"must be > 0, got -1"}},
+    {"motor_speed_above_winches",
+     13,
+     "device.limits.max_motor_speed",
+     {"400 rad/s is above every motor's winch.max_speed", "could never fire"}},
     {"encoder_window_fraction",
      13,
      "device.faults.encoder_window",

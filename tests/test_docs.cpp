@@ -2,6 +2,7 @@
 #include <gtest/gtest.h>
 
 #include <fstream>
+#include <limits>
 #include <sstream>
 
 #include "support.hpp"
@@ -57,6 +58,26 @@ TEST(Docs, RobotFormatBlocksExampleLoads) {
   ASSERT_EQ(r.numBlocks(), 2);
   EXPECT_NEAR(r.blocks()[0].guide.max, 0.17, 1e-15);
   EXPECT_NEAR(r.blocks()[1].guide.min, -30 * M_PI / 180, 1e-15);
+  EXPECT_EQ(r.blocks()[0].max_speed, 0.75);
+  EXPECT_EQ(r.blocks()[0].max_acceleration, 7.5);
+  EXPECT_EQ(r.blocks()[1].max_speed, std::numeric_limits<double>::infinity());
+}
+
+TEST(Docs, RobotFormatMotorLimitsExampleLoads) {
+  const std::string md = readFile(std::string(CABLEKIT_TEST_DATA_DIR) + "/../docs/robot-format.md");
+  const std::string winch = yamlBlockAfter(md, "#### Motor limits");
+  ASSERT_FALSE(winch.empty());
+  const std::string y =
+      "name: m\nmotion: planar_point\nworkspace: {min: [-0.1, -0.1], max: [0.1, 0.1]}\n"
+      "defaults:\n  f_min: 1\n  f_max: 100\n  " +
+      winch +
+      "cables:\n  - {name: a, exit: {type: eyelet, point: [1, 0]}}\n"
+      "  - {name: b, exit: {type: eyelet, point: [-0.5, 0.866]}}\n"
+      "  - {name: c, exit: {type: eyelet, point: [-0.5, -0.866]}}\n";
+  const RobotModel r = loadRobotFromString(y, "motor limits example");
+  EXPECT_EQ(r.cable(0).winch.max_torque, 0.955);
+  EXPECT_NEAR(r.cable(0).winch.max_speed, 5000 * 2 * M_PI / 60, 1e-12);
+  EXPECT_EQ(r.cable(0).winch.brake_torque, std::numeric_limits<double>::infinity());
 }
 
 TEST(Docs, RobotFormatDeviceExampleLoadsOnSophia3) {

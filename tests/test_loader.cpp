@@ -15,6 +15,7 @@
 #include <fstream>
 #include <functional>
 #include <initializer_list>
+#include <limits>
 #include <numbers>
 #include <optional>
 #include <sstream>
@@ -973,6 +974,37 @@ TEST(LoaderErrors, FractionalEncoderCounts) {
                       "defaults.winch.counts_per_turn", {"whole number"}));
 }
 
+TEST(LoaderErrors, MotorLimitsMustBePositive) {
+  for (const char* key : {"max_torque", "max_speed", "max_speed_rpm", "brake_torque"}) {
+    SCOPED_TRACE(key);
+    const std::string y = replaced(
+        k2T, "f_max: 100}", std::string("f_max: 100, winch: {drum_radius: 0.01, ") + key + ": 0}}");
+    EXPECT_TRUE(isError(stringError(y), "t.yaml", lineOf(y, "defaults:"),
+                        std::string("defaults.winch.") + key, {"must be > 0, got 0"}));
+  }
+  const std::string both =
+      replaced(k2T, "f_max: 100}", "f_max: 100, winch: {max_speed: 10, max_speed_rpm: 100}}");
+  EXPECT_TRUE(isError(stringError(both), "t.yaml", lineOf(both, "defaults:"),
+                      "defaults.winch.max_speed_rpm",
+                      {"give either 'max_speed' or 'max_speed_rpm', not both"}));
+  const std::string word = replaced(k2T, "f_max: 100}", "f_max: 100, winch: {max_torque: lots}}");
+  EXPECT_TRUE(isError(stringError(word), "t.yaml", lineOf(word, "defaults:"),
+                      "defaults.winch.max_torque", {"expected a number"}));
+}
+
+TEST(LoaderErrors, BlockAxisLimitsMustBePositive) {
+  const std::string base = replaced(k2T, "cables:",
+                                    "blocks:\n  - {name: lower, guide: {type: line, origin: [0, "
+                                    "-0.3], direction: [1, 0], min: -0.2, max: 0.2}, home: 0, "
+                                    "LIMIT}\ncables:");
+  for (const char* key : {"max_speed", "max_acceleration"}) {
+    SCOPED_TRACE(key);
+    const std::string y = replaced(base, "LIMIT", std::string(key) + ": -2");
+    EXPECT_TRUE(isError(stringError(y), "t.yaml", lineOf(y, "blocks:") + 1,
+                        std::string("blocks[0].") + key, {"must be > 0, got -2"}));
+  }
+}
+
 TEST(LoaderErrors, InvalidRobotName) {
   EXPECT_TRUE(isError(stringError(replaced(k2T, "name: t", "name: My Robot")), "t.yaml", 1, "name",
                       {"a-z, 0-9, '_' and '-'"}));
@@ -1186,6 +1218,33 @@ TEST(LoaderUnits, SwivelAndWinchSuffixes) {
   EXPECT_DOUBLE_EQ(c.winch.gear_ratio, 10);
   EXPECT_EQ(c.winch.counts_per_turn, 4096);
   EXPECT_DOUBLE_EQ(c.winch.inertia, 0.001);
+}
+
+TEST(LoaderUnits, MotorAndAxisLimits) {
+  // Sophia-3's file: SC05D and SA01A (thesis Table 4.4), the screw axis (Sec. 4.4, 4.4.2).
+  const RobotModel m = cablekit::loadRobot("sophia3");
+  const double rpm = 2 * std::numbers::pi / 60;
+  for (int i = 0; i < 2; ++i) {
+    EXPECT_EQ(m.cable(i).winch.max_torque, 6.44);
+    EXPECT_DOUBLE_EQ(m.cable(i).winch.max_speed, 3000 * rpm);  // 314.159 rad/s
+    EXPECT_EQ(m.cable(i).winch.brake_torque, std::numeric_limits<double>::infinity());
+  }
+  EXPECT_EQ(m.cable(2).winch.max_torque, 0.955);
+  EXPECT_NEAR(m.cable(2).winch.max_speed, 523.599, 1e-3);
+  EXPECT_EQ(m.blocks()[0].max_speed, 0.75);
+  EXPECT_EQ(m.blocks()[0].max_acceleration, 7.5);
+  // rad/s as written; nothing written: unlimited.
+  const std::string y =
+      replaced(k2T, "f_max: 100}", "f_max: 100, winch: {max_speed: 12.5, brake_torque: 0.4}}");
+  const RobotModel r = cablekit::loadRobotFromString(y);
+  EXPECT_EQ(r.cable(1).winch.max_speed, 12.5);
+  EXPECT_EQ(r.cable(1).winch.brake_torque, 0.4);
+  EXPECT_EQ(r.cable(1).winch.max_torque, std::numeric_limits<double>::infinity());
+  for (const char* name : {"cube2", "ennaiem"}) {  // their papers give no motor limits
+    const RobotModel b = cablekit::loadRobot(name);
+    EXPECT_EQ(b.cable(0).winch.max_torque, std::numeric_limits<double>::infinity()) << name;
+    EXPECT_EQ(b.cable(0).winch.max_speed, std::numeric_limits<double>::infinity()) << name;
+  }
 }
 
 // ---------------------------------------------------------------------------------------------

@@ -3,6 +3,7 @@
 
 #include <algorithm>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <random>
 #include <sstream>
@@ -82,6 +83,8 @@ std::string specDifferences(const RobotSpec& a, const RobotSpec& b) {
     num(p + "guide.min", x.guide.min, y.guide.min);
     num(p + "guide.max", x.guide.max, y.guide.max);
     num(p + "home", x.home, y.home);
+    same(p + "max_speed", x.max_speed, y.max_speed);  // exact: 17 digits, or both unlimited
+    same(p + "max_acceleration", x.max_acceleration, y.max_acceleration);
   }
   if (a.cables.size() != b.cables.size()) d << "cable count differs\n";
   for (size_t i = 0; i < std::min(a.cables.size(), b.cables.size()); ++i) {
@@ -116,6 +119,9 @@ std::string specDifferences(const RobotSpec& a, const RobotSpec& b) {
     num(p + "winch.gear_ratio", x.winch.gear_ratio, y.winch.gear_ratio);
     same(p + "winch.counts_per_turn", x.winch.counts_per_turn, y.winch.counts_per_turn);
     num(p + "winch.inertia", x.winch.inertia, y.winch.inertia);
+    same(p + "winch.max_torque", x.winch.max_torque, y.winch.max_torque);
+    same(p + "winch.max_speed", x.winch.max_speed, y.winch.max_speed);
+    same(p + "winch.brake_torque", x.winch.brake_torque, y.winch.brake_torque);
   }
   return d.str();
 }
@@ -133,18 +139,22 @@ TEST(RobotWrite, RobotYamlRoundTripsEveryField) {
     t.name = "sophia3_tilted";
     t.plane_tilt = std::numbers::pi / 6;
     t.platform.inertia = Mat3::Identity() * 2e-3;
+    t.cables[0].winch.brake_torque = 3.5;  // a brake that slips above 3.5 N m
     models.emplace_back(t);
   }
-  int springs = 0, winches = 0, blocks = 0, tilted = 0, circles = 0;
+  int springs = 0, winches = 0, blocks = 0, tilted = 0, circles = 0, limits = 0;
   for (const RobotModel& a : models) {
     const RobotModel b = loadRobotFromString(robotYaml(a), "written.yaml");
     EXPECT_EQ(specDifferences(a.spec(), b.spec()), "") << a.name();
     blocks += a.numBlocks() > 0;
     tilted += a.planeTilt() != 0;
+    for (const Block& k : a.blocks()) limits += std::isfinite(k.max_speed);
     for (const Cable& c : a.cables()) {
       springs += c.spring.has_value();
       winches += c.winch.drum_radius > 0 && c.winch.inertia > 0;
       circles += c.attachment.type == Attachment::Type::Circle;
+      limits += std::isfinite(c.winch.max_torque) && std::isfinite(c.winch.max_speed) &&
+                std::isfinite(c.winch.brake_torque);
     }
   }
   // The robots exercise the fields compared (otherwise the comparison proves little).
@@ -153,6 +163,7 @@ TEST(RobotWrite, RobotYamlRoundTripsEveryField) {
   EXPECT_GT(blocks, 0);
   EXPECT_GT(circles, 0);
   EXPECT_GT(tilted, 0);
+  EXPECT_GE(limits, 2);  // Sophia-3's block and the tilted copy's first winch
 }
 
 // The comparison itself sees a changed field.
@@ -161,6 +172,12 @@ TEST(RobotWrite, SpecDifferencesSeesEveryKindOfField) {
   RobotSpec t = s;
   t.cables[1].winch.inertia += 1e-3;
   EXPECT_NE(specDifferences(s, t).find("cables[1].winch.inertia"), std::string::npos);
+  t = s;
+  t.cables[2].winch.max_torque = std::numeric_limits<double>::infinity();
+  EXPECT_NE(specDifferences(s, t).find("cables[2].winch.max_torque"), std::string::npos);
+  t = s;
+  t.blocks[0].max_acceleration *= 2;
+  EXPECT_NE(specDifferences(s, t).find("blocks[0].max_acceleration"), std::string::npos);
   t = s;
   t.plane_tilt += 0.1;
   EXPECT_NE(specDifferences(s, t).find("plane_tilt"), std::string::npos);

@@ -232,11 +232,11 @@ TEST(Simulator, EnergyIsConservedWithoutLossesAndDecaysWithThem) {
 }
 
 TEST(Simulator, MotorTorqueAndSpeedLimitsHold) {
-  const RobotModel r = loadRobot("sophia3");
-  SimulatorOptions opt;
-  opt.max_motor_torque = 0.05;
-  opt.max_motor_speed = 20;
-  Simulator sim(r, opt);
+  // The limits are the robot's winch data (winch.max_torque, winch.max_speed).
+  RobotSpec spec = loadRobot("sophia3").spec();
+  for (Cable& c : spec.cables) c.winch.max_torque = 0.05, c.winch.max_speed = 20;
+  const RobotModel r(spec);
+  Simulator sim(r);
   sim.reset(r.home(), CableVector::Zero(3));
   SimulatorState s = sim.state();
   for (int i = 0; i < 3; ++i) s.motor_angle[i] += 2.0;  // plenty of slack: free drums
@@ -251,6 +251,20 @@ TEST(Simulator, MotorTorqueAndSpeedLimitsHold) {
   }
   for (int k = 0; k < 2000; ++k) ASSERT_EQ(sim.step(tau, Wrench::Zero(2)), SimulatorStatus::Ok);
   EXPECT_EQ(sim.state().motor_speed, CableVector::Constant(3, 20.0));
+}
+
+TEST(Simulator, Sophia3sMotorsStopAtTheirDataSheetTorques) {
+  // The file's winch data (thesis Table 4.4): SC05D 6.44 N m on the upper motors, SA01A 0.955 N m
+  // on the lower one; a 10 N m command is clamped to them.
+  const RobotModel r = loadRobot("sophia3");
+  Simulator sim(r);
+  sim.reset(r.home(), CableVector::Constant(3, 20.0));
+  ASSERT_EQ(sim.step(CableVector::Constant(3, 10.0), Wrench::Zero(2)), SimulatorStatus::Ok);
+  EXPECT_EQ(sim.outputs().motor_torque[0], 6.44);
+  EXPECT_EQ(sim.outputs().motor_torque[1], 6.44);
+  EXPECT_EQ(sim.outputs().motor_torque[2], 0.955);
+  ASSERT_EQ(sim.step(CableVector::Constant(3, -0.5), Wrench::Zero(2)), SimulatorStatus::Ok);
+  EXPECT_EQ(sim.outputs().motor_torque, CableVector::Constant(3, -0.5));  // within: as commanded
 }
 
 TEST(Simulator, StiffestModeEstimate) {

@@ -8,7 +8,9 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <limits>
 #include <numbers>
+#include <utility>
 
 #include "cablekit/control/block_control.hpp"
 #include "cablekit/control/joint_pid.hpp"
@@ -23,14 +25,23 @@ using namespace cablekit;
 
 namespace {
 
-/// Sophia-3 with slack cables (the platform stays put, the block moves freely along its guide).
+/// Sophia-3 with its block axis limited to v_max and a_max (infinite: none).
+RobotModel sophiaWithBlockLimits(double v_max, double a_max) {
+  RobotSpec s = loadRobot("sophia3").spec();
+  s.blocks[0].max_speed = v_max, s.blocks[0].max_acceleration = a_max;
+  return RobotModel(s);
+}
+
+/// Sophia-3 (or model) with slack cables (the platform stays put, the block moves freely along its
+/// guide).
 struct SlackSophia {
-  RobotModel m = loadRobot("sophia3");
+  RobotModel m;
   SimulatorOptions so;
   Simulator sim;
   DriveCommand c;
-  explicit SlackSophia(const BlockServo& servo)
-      : so([&] {
+  explicit SlackSophia(const BlockServo& servo, RobotModel model = loadRobot("sophia3"))
+      : m(std::move(model)),
+        so([&] {
           SimulatorOptions o;
           o.block_servo = servo;
           return o;
@@ -46,8 +57,9 @@ TEST(SimulatorBlocks, ServoIsAFirstOrderLagWithLimits) {
   // Without limits the explicit step s += h (s_cmd - s) / T leaves (1 - h/T)^k of the error
   // after k steps.
   BlockServo servo;
-  servo.time_constant = 0.01, servo.max_speed = 1e9, servo.max_acceleration = 1e12;
-  SlackSophia a(servo);
+  servo.time_constant = 0.01;
+  const double inf = std::numeric_limits<double>::infinity();
+  SlackSophia a(servo, sophiaWithBlockLimits(inf, inf));
   const double h = a.so.time_step, s0 = a.m.homeBlocks()[0], ds = 0.02;
   a.c.block = a.m.homeBlocks();
   a.c.block[0] += ds;
@@ -75,9 +87,12 @@ TEST(SimulatorBlocks, ServoIsAFirstOrderLagWithLimits) {
   const double grow = ds * ds / (2 * home.length[2]);
   EXPECT_GT(a.sim.outputs().length[2] - home.length[2], 0.5 * grow);
 
-  // Default servo (0.75 m/s, 7.5 m/s^2): a 147 mm move accelerates at a_max, cruises at v_max and
-  // brakes at a_max onto the set-point; a set-point beyond the guide stops at its end.
+  // Sophia-3's block axis (its file: 0.75 m/s, 7.5 m/s^2, thesis 4.4): a 147 mm move accelerates
+  // at a_max, cruises at v_max and brakes at a_max onto the set-point; a set-point beyond the guide
+  // stops at its end.
   SlackSophia b(BlockServo{});
+  ASSERT_EQ(b.m.blocks()[0].max_speed, 0.75);
+  ASSERT_EQ(b.m.blocks()[0].max_acceleration, 7.5);
   b.c.block = BlockVector::Constant(1, 1.0);  // beyond max = 0.17 m: clipped
   double vmax = 0, prev = b.sim.state().block_speed[0];
   for (int k = 0; k < 10000; ++k) {
@@ -169,9 +184,7 @@ BlockRun runHexagon(bool track) {
   SimulatorOptions so;
   so.cable_damping_time = 1e-3;
   Simulator sim(m, so);
-  BlockTrackingOptions bo;
-  bo.max_speed = so.block_servo.max_speed;
-  BlockTracker bt(m, bo);
+  BlockTracker bt(m);  // within the block's own max_speed, 0.75 m/s
 
   TrajectoryState ref;
   traj.evaluate(traj.startTime(), ref);

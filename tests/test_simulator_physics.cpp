@@ -47,6 +47,13 @@ RobotModel springRobot(int cables, double a, double k, double m, double gear = 1
   return RobotModel(s);
 }
 
+/// The robot with every motor's brake holding tau_b (N m at the motor).
+RobotModel withBrakeTorque(const RobotModel& r, double tau_b) {
+  RobotSpec s = r.spec();
+  for (Cable& c : s.cables) c.winch.brake_torque = tau_b;
+  return RobotModel(s);
+}
+
 /// Period of x(t) from its upward zero crossings (linear interpolation), averaged over all.
 double periodFromZeroCrossings(const std::vector<double>& t, const std::vector<double>& x) {
   std::vector<double> up;
@@ -190,10 +197,8 @@ TEST(SimulatorPhysics, BrakeHoldsBelowItsTorqueAndSlipsAbove) {
   const double f = 20.0;
   for (const double tau_b : {0.3, 0.1}) {
     SCOPED_TRACE(tau_b);
-    const RobotModel r = springRobot(2, 0.3, 2000, 1.0);
-    SimulatorOptions o;
-    o.brake_holding_torque = tau_b;
-    Simulator sim(r, o);
+    const RobotModel r = withBrakeTorque(springRobot(2, 0.3, 2000, 1.0), tau_b);
+    Simulator sim(r);
     sim.reset(r.home(), CableVector::Constant(2, f));
     const CableVector q0 = sim.state().motor_angle;
     const DriveCommand brakes = allBraked(2);
@@ -210,9 +215,8 @@ TEST(SimulatorPhysics, BrakeHoldsBelowItsTorqueAndSlipsAbove) {
   }
   // A free drum spinning at q0' decelerates at G^2 tau_b / I and stays stopped.
   const double G = 5, I = 1e-3, tau_b = 0.02, w0 = 10;
-  const RobotModel r = springRobot(2, 0.3, 2000, 1.0, G, I);
-  SimulatorOptions o;
-  o.brake_holding_torque = tau_b;
+  const RobotModel r = withBrakeTorque(springRobot(2, 0.3, 2000, 1.0, G, I), tau_b);
+  const SimulatorOptions o;
   Simulator sim(r, o);
   SimulatorState s = sim.state();
   s.motor_angle = CableVector::Constant(2, 1.0);  // paid out: slack
@@ -302,12 +306,18 @@ TEST(SimulatorPhysics, OptionsOfMotorsBrakesAndHandAreValidated) {
   SimulatorOptions o;
   o.dc_motor.resistance = 0;
   o.dc_motor.gear_efficiency = 1.5;
-  o.brake_holding_torque = 0;
   const std::string e = o.validate();
   EXPECT_NE(e.find("dc_motor: resistance"), std::string::npos) << e;
   EXPECT_NE(e.find("gear_efficiency"), std::string::npos) << e;
-  EXPECT_NE(e.find("brake_holding_torque"), std::string::npos) << e;
   const RobotModel r = springRobot(2, 0.3, 1000, 1.0);
+  // The brake's holding torque is the robot's winch data, checked with the model.
+  try {
+    (void)withBrakeTorque(r, 0.0);
+    ADD_FAILURE() << "a brake torque of 0 was accepted";
+  } catch (const Error& err) {
+    EXPECT_NE(std::string(err.what()).find("brake_torque must be > 0"), std::string::npos)
+        << err.what();
+  }
   HandOptions h;
   h.type = HandOptions::Type::Push;
   h.push = Wrench::Zero(3);

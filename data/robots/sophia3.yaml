@@ -86,21 +86,29 @@ blocks:
   - name: lower
     guide: {type: line, origin_mm: [0, -287.63440860215053], direction: [1, 0], min_mm: -170, max_mm: 170}
     home_mm: 23
+    max_speed: 0.75          # Sec. 4.4: the screw's expected operating speed, ~3550 rpm on its 12.7 mm lead
+    max_acceleration: 7.5    # Sec. 4.4.2: the worst dynamic conditions the trolley was verified for
 defaults:
   f_min: 5
   f_max: 94
   ea: 1960
+# Motor limits (Table 4.4): APM SC05D on the upper pulleys, max torque 6.44 N m, max 3000 rpm; APM SA01A
+# on the lower one, 0.955 N m, 5000 rpm (at the motor, before the 7:1 worm gear). Their spring brakes'
+# holding torques are not given: no brake_torque (an ideal brake).
 cables:
   - name: upper_right            # thesis pulley 1
     exit: {type: pulley, centre_mm: [450, 212.36559139784947], radius_mm: 23, axis: [0, 0, 1], reference_deg: 315}
-    winch: {drum_radius_mm: 23, gear_ratio: 1, counts_per_turn: 10000, inertia: 1.092e-4}
+    winch: {drum_radius_mm: 23, gear_ratio: 1, counts_per_turn: 10000, inertia: 1.092e-4,
+            max_torque: 6.44, max_speed_rpm: 3000}   # SC05D, Table 4.4
   - name: upper_left             # thesis pulley 2
     exit: {type: pulley, centre_mm: [-450, 212.36559139784947], radius_mm: 23, axis: [0, 0, -1], reference_deg: 225}
-    winch: {drum_radius_mm: 23, gear_ratio: 1, counts_per_turn: 10000, inertia: 1.092e-4}
+    winch: {drum_radius_mm: 23, gear_ratio: 1, counts_per_turn: 10000, inertia: 1.092e-4,
+            max_torque: 6.44, max_speed_rpm: 3000}   # SC05D, Table 4.4
   - name: lower                  # thesis pulley 3, on the moving block
     exit: {type: pulley, block: lower, centre_mm: [0, 0], radius_mm: 23, axis: [0, 0, -1], reference_deg: 0}
     spring: {stiffness: 26147, free_length_mm: 22.1}
-    winch: {drum_radius_mm: 23, gear_ratio: 7, counts_per_turn: 8192, inertia: 2.205e-4}
+    winch: {drum_radius_mm: 23, gear_ratio: 7, counts_per_turn: 8192, inertia: 2.205e-4,
+            max_torque: 0.955, max_speed_rpm: 5000}  # SA01A, Table 4.4
 # Device description (docs/robot-format.md "device"; thesis ch. 4-5).  Block coordinates are along the
 # lower guide from its midpoint, travel [-170, 170] mm (Table 4.1).
 device:
@@ -126,7 +134,8 @@ device:
     # device consistent): f_min = 5 N (CoppiaMin, Sec. 5.4.1.1; Sec. 5.6.3), f_max = 94 N (Sec. 4.3.1)
     max_speed: 1.0           # Sec. 4.3.1: "a maximum linear speed v = 1 m/s at the end effector"
     max_interaction_force: 80  # none in the thesis: the SAFETY.md / issue 10 default
-    max_motor_speed: 314.16  # Table 4.4: 3000 rpm, the lowest "Max RPM" of the cable motors (SC05D)
+    max_motor_speed: 314.16  # Table 4.4: 3000 rpm, the lowest "Max RPM" of the cable motors (SC05D); the
+                             # over-speed fault threshold, at the upper motors' physical limit (winch)
     # workspace: the robot's box (default)
   faults:
     encoder_window: 50       # Sec. 5.4.1.3 buffers "the last n encoder inputs", n not given: assumed 0.1 s

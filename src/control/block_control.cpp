@@ -46,9 +46,10 @@ BlockStatus BlockTracker::cycle(const Pose& x, double dt, BlockVector& s) noexce
   if (!x.allFinite() || !std::isfinite(dt) || dt <= 0) return BlockStatus::NonFinite;
   const BlockVector target = trackingBlocks(model_, x);  // (3.24a), clipped to the travel
   BlockStatus status = BlockStatus::Tracking;
-  const double step = opt_.max_speed * dt;
   for (int k = 0; k < model_.numBlocks(); ++k) {
-    const Guide& g = model_.blocks()[static_cast<size_t>(k)].guide;
+    const Block& b = model_.blocks()[static_cast<size_t>(k)];
+    const Guide& g = b.guide;
+    const double step = std::min(opt_.max_speed, b.max_speed) * dt;
     if (target[k] <= g.min || target[k] >= g.max) status = BlockStatus::AtLimit;
     const double next = std::clamp(target[k], s_[k] - step, s_[k] + step);
     if (next != target[k]) status = BlockStatus::RateLimited;

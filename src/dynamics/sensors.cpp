@@ -5,7 +5,6 @@
 #include <sstream>
 
 #include "cablekit/error.hpp"
-#include "cablekit/kinematics/elongation.hpp"
 
 namespace cablekit {
 
@@ -22,15 +21,22 @@ std::string SensorOptions::validate() const {
   return s;
 }
 
-Sensors::Sensors(const RobotModel& model, SensorOptions options)
-    : opt_(options), tilt_(model.planeTilt()), rng_(options.seed) {
-  if (const std::string err = opt_.validate(); !err.empty())
+namespace {
+
+/// The options, checked first (throws cablekit::Error naming the robot).
+const SensorOptions& checked(const SensorOptions& o, const RobotModel& model) {
+  if (const std::string err = o.validate(); !err.empty())
     throw Error("sensor options for robot '" + model.name() + "': " + err);
-  for (const Cable& c : model.cables()) {
-    Winch w = c.winch;
-    if (w.counts_per_turn <= 0) w.counts_per_turn = opt_.counts_per_turn_if_unknown;
-    winch_.push_back(w);
-  }
+  return o;
+}
+
+}  // namespace
+
+Sensors::Sensors(const RobotModel& model, SensorOptions options)
+    : opt_(checked(options, model)),
+      winches_(model, WinchDefaults{0.0, 0.0, opt_.counts_per_turn_if_unknown}),
+      tilt_(model.planeTilt()),
+      rng_(options.seed) {
   if (opt_.potentiometer_bits > 0)
     step_ = opt_.potentiometer_full_scale / static_cast<double>(1L << opt_.potentiometer_bits);
   last_angle_.setZero(model.numCables());
@@ -44,15 +50,14 @@ void Sensors::reset() {
 
 void Sensors::sample(const Simulator& sim, SensorReadings& r) noexcept {
   const SimulatorState& s = sim.state();
-  const int n = static_cast<int>(winch_.size());
+  const int n = winches_.size();
   r.time = s.time;
   r.encoder_counts.setZero(n), r.motor_angle.setZero(n), r.motor_speed.setZero(n);
   if (s.motor_angle.size() != n) return;  // a simulator of another robot: zeros
   for (int i = 0; i < n; ++i) {
-    const Winch& w = winch_[static_cast<size_t>(i)];
-    if (w.counts_per_turn > 0) {
-      r.encoder_counts[i] = encoderCounts(w, s.motor_angle[i]);
-      r.motor_angle[i] = motorAngleFromCounts(w, r.encoder_counts[i]);
+    if (winches_.winch(i).counts_per_turn > 0) {
+      r.encoder_counts[i] = winches_.encoderCounts(i, s.motor_angle[i]);
+      r.motor_angle[i] = winches_.motorAngleFromCounts(i, r.encoder_counts[i]);
     } else {
       r.encoder_counts[i] = 0;
       r.motor_angle[i] = s.motor_angle[i];

@@ -17,6 +17,13 @@ bool positiveFinite(double v) {
   return std::isfinite(v) && v > 0;
 }
 
+/// The options, checked first (throws cablekit::Error naming the robot).
+const SimulatorOptions& checked(const SimulatorOptions& o, const RobotModel& model) {
+  if (const std::string err = o.validate(); !err.empty())
+    throw Error("Simulator options for robot '" + model.name() + "': " + err);
+  return o;
+}
+
 }  // namespace
 
 std::string SimulatorOptions::validate() const {
@@ -31,13 +38,9 @@ std::string SimulatorOptions::validate() const {
     e << "coulomb_friction must be finite and >= 0 (N m); ";
   if (!positiveFinite(coulomb_smoothing_speed))
     e << "coulomb_smoothing_speed must be finite and > 0 (rad/s); ";
-  if (!(max_motor_torque > 0)) e << "max_motor_torque must be > 0 (N m, may be infinite); ";
-  if (!(max_motor_speed > 0)) e << "max_motor_speed must be > 0 (rad/s, may be infinite); ";
   if (!positiveFinite(drum_radius_if_unknown)) e << "drum_radius_if_unknown must be > 0 (m); ";
   if (!positiveFinite(winch_inertia_if_unknown))
     e << "winch_inertia_if_unknown must be > 0 (kg m^2); ";
-  if (!(brake_holding_torque > 0))
-    e << "brake_holding_torque must be > 0 (N m at the motor, may be infinite); ";
   if (const std::string m = dc_motor.validate(); !m.empty()) e << "dc_motor: " << m << "; ";
   if (const std::string m = block_servo.validate(); !m.empty()) e << "block_servo: " << m << "; ";
   std::string s = e.str();
@@ -46,15 +49,9 @@ std::string SimulatorOptions::validate() const {
 }
 
 std::string BlockServo::validate() const {
-  std::ostringstream e;
   if (!(std::isfinite(time_constant) && time_constant >= 0))
-    e << "time_constant must be finite and >= 0 (s); ";
-  if (!(max_speed > 0)) e << "max_speed must be > 0 (m/s or rad/s, may be infinite); ";
-  if (!(max_acceleration > 0))
-    e << "max_acceleration must be > 0 (m/s^2 or rad/s^2, may be infinite); ";
-  std::string s = e.str();
-  if (s.size() >= 2) s.resize(s.size() - 2);
-  return s;
+    return "time_constant must be finite and >= 0 (s)";
+  return {};
 }
 
 std::string DcMotor::validate() const {
@@ -98,24 +95,20 @@ const char* toString(SimulatorStatus s) {
 }
 
 Simulator::Simulator(const RobotModel& model, SimulatorOptions options)
-    : model_(model), opt_(options), kin_(model) {
-  if (const std::string err = opt_.validate(); !err.empty())
-    throw Error("Simulator options for robot '" + model.name() + "': " + err);
+    : model_(model),
+      opt_(checked(options, model)),
+      kin_(model),
+      winches_(model,
+               WinchDefaults{opt_.drum_radius_if_unknown, opt_.winch_inertia_if_unknown, 0}) {
   const int n = model.numCables();
-  radius_.resize(n), inertia_.resize(n), l0_zero_.resize(n), spring_l0_.resize(n);
-  winch_.resize(static_cast<size_t>(n));
+  spring_l0_.resize(n);
   for (int i = 0; i < n; ++i) {
     const Cable& c = model.cable(i);
-    Winch w = c.winch;
-    if (w.drum_radius == 0) w.drum_radius = opt_.drum_radius_if_unknown;
-    if (w.inertia == 0) w.inertia = opt_.winch_inertia_if_unknown;
+    const Winch& w = winches_.winch(i);
     if (!positiveFinite(w.drum_radius) || !positiveFinite(w.gear_ratio) ||
         !positiveFinite(w.inertia))
       throw Error("Simulator: cable '" + c.name + "' of robot '" + model.name() +
                   "' needs a drum radius, gear ratio and inertia > 0");
-    winch_[static_cast<size_t>(i)] = w;
-    radius_[i] = w.drum_radius;
-    inertia_[i] = w.inertia;
     spring_l0_[i] = c.spring ? c.spring->free_length : 0.0;
   }
   gravity_ = model.effectiveGravity();
@@ -126,9 +119,6 @@ Simulator::Simulator(const RobotModel& model, SimulatorOptions options)
     const double x = opt_.time_step * dc.resistance / dc.inductance;
     inductance_fit_ = x < 700 ? opt_.time_step * dc.resistance / std::expm1(x) : 0.0;
   }
-  if (inverseKinematics(model, model.home(), kin_, kLengthsOnly) != KinematicsStatus::Ok)
-    throw Error("Simulator: inverse kinematics fails at the home pose of '" + model.name() + "'");
-  for (int i = 0; i < n; ++i) l0_zero_[i] = kin_.length[i] - spring_l0_[i];
   block_rates_ = model.numBlocks() > 0 && opt_.cable_damping_time > 0;
   reset(model.home(), CableVector::Zero(n));
 }
@@ -200,10 +190,6 @@ double Simulator::elasticTension(int i, double l, double l0, double& k) const no
   return f;
 }
 
-double Simulator::restLength(int i, double q) const noexcept {
-  return lengthFromMotorAngle(winch_[static_cast<size_t>(i)], q, l0_zero_[i]);
-}
-
 void Simulator::reset(const Pose& pose, const CableVector& f) {
   reset(pose, f, model_.homeBlocks());
 }
@@ -238,7 +224,7 @@ void Simulator::reset(const Pose& pose, const CableVector& f, const BlockVector&
     const double ks = c.spring && c.spring->stiffness > 0 ? c.spring->stiffness : 0.0;
     const double l0 = (kin.length[i] - spring_l0_[i] - (ks > 0 ? f[i] / ks : 0.0)) *
                       std::exp(-f[i] / effectiveEa(i));
-    states_[cur_].motor_angle[i] = motorAngle(winch_[static_cast<size_t>(i)], l0, l0_zero_[i]);
+    states_[cur_].motor_angle[i] = winches_.motorAngle(i, l0);
   }
   if (!evaluate(states_[cur_], kin_, outs_[cur_]))
     throw Error("Simulator::reset: inverse kinematics fails at the given pose");
@@ -290,7 +276,6 @@ bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
   ldot.noalias() = -(kin.A.transpose() * s.twist);
   if (moving) ldot.noalias() += kin.Jb * s.block_speed;
   for (int i = 0; i < n; ++i) {
-    const Winch& w = winch_[static_cast<size_t>(i)];
     const double l0 = restLength(i, s.motor_angle[i]);
     const double e = kin.length[i] - l0 - spring_l0_[i];
     out.length[i] = kin.length[i];
@@ -298,7 +283,7 @@ bool Simulator::evaluate(const SimulatorState& s, KinematicsData& kin,
     if (e > 0 && !broken_[static_cast<size_t>(i)]) {
       double k = 0.0;
       const double f = elasticTension(i, kin.length[i], l0, k);
-      const double edot = ldot[i] - w.drum_radius * s.motor_speed[i] / w.gear_ratio;
+      const double edot = ldot[i] - winches_.restLengthRate(i, s.motor_speed[i]);
       out.stiffness[i] = k;
       out.tension[i] = std::max(0.0, f + opt_.cable_damping_time * k * edot);
     }
@@ -322,9 +307,9 @@ double Simulator::energy() const {
   double E = kineticEnergy(model_, kin, states_[cur_].twist) +
              gravityPotential(model_, states_[cur_].pose, gravity_);
   for (int i = 0; i < model_.numCables(); ++i) {
-    const double drum_speed =
-        states_[cur_].motor_speed[i] / winch_[static_cast<size_t>(i)].gear_ratio;
-    E += 0.5 * inertia_[i] * drum_speed * drum_speed;
+    const Winch& w = winches_.winch(i);
+    const double drum_speed = states_[cur_].motor_speed[i] / w.gear_ratio;
+    E += 0.5 * w.inertia * drum_speed * drum_speed;
     if (o.stretch[i] > 0) {
       // Strain energy of the law l = l0 exp(f/EA) + L0 + f/k_s: the integral of f dl, i.e.
       // EA (l_c ln(l_c/l0) - l_c + l0) for the cable part l_c = l0 exp(f/EA), f^2/(2 k_s) for the
@@ -360,7 +345,8 @@ double Simulator::stiffestModeTimesStep() const {
   B.rightCols(n) = -Eigen::MatrixXd::Identity(n, n);
   Eigen::VectorXd k(n);
   for (int i = 0; i < n; ++i) {
-    mass(d + i, d + i) = inertia_[i] / (radius_[i] * radius_[i]);
+    const Winch& w = winches_.winch(i);
+    mass(d + i, d + i) = w.inertia / (w.drum_radius * w.drum_radius);
     k[i] = cableStiffness(i, restLength(i, states_[cur_].motor_angle[i]));
   }
   const Eigen::MatrixXd K = B.transpose() * k.asDiagonal() * B;
@@ -382,18 +368,18 @@ SimulatorStatus Simulator::step(const DriveCommand& command, const Wrench& w_ext
 void Simulator::advanceBlocks(const SimulatorState& s0, SimulatorState& next) const noexcept {
   // Position loop: a rate-limited first order (BlockServo), then s += h v (semi-implicit, like the
   // platform); the guide's ends stop the block.
-  const BlockServo& bs = opt_.block_servo;
-  const double h = opt_.time_step, T = std::max(bs.time_constant, h);
+  const double h = opt_.time_step, T = std::max(opt_.block_servo.time_constant, h);
   for (int k = 0; k < model_.numBlocks(); ++k) {
-    const Guide& g = model_.blocks()[static_cast<size_t>(k)].guide;
+    const Block& b = model_.blocks()[static_cast<size_t>(k)];
+    const Guide& g = b.guide;
     const double v0 = s0.block_speed[k];
     // Wanted speed for the error e: the first-order |e|/T while that decelerates by at most a_max
     // (|e| <= a_max T^2), else the constant-deceleration curve sqrt(2 a_max |e| - a_max^2 T^2)
     // that joins it there; within the speed limit.
-    const double e = next.block_setpoint[k] - s0.block[k], a = bs.max_acceleration;
+    const double e = next.block_setpoint[k] - s0.block[k], a = b.max_acceleration;
     const double ae = std::abs(e);
     const double curve = ae <= a * T * T ? ae / T : std::sqrt(2.0 * a * ae - a * a * T * T);
-    const double wanted = std::copysign(std::min(curve, bs.max_speed), e);
+    const double wanted = std::copysign(std::min(curve, b.max_speed), e);
     const double dv = a * h;
     double v1 = std::clamp(wanted, v0 - dv, v0 + dv);
     double s1 = s0.block[k] + h * v1;
@@ -434,8 +420,8 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
   // I theta'' = r f - G tau - b theta' - tau_c tanh(theta' / w_s) - brake.
   const DcMotor& dc = opt_.dc_motor;
   for (int i = 0; i < n; ++i) {
-    const Winch& w = winch_[static_cast<size_t>(i)];
-    const double G = w.gear_ratio, I = inertia_[i], q0 = s0.motor_speed[i];
+    const Winch& w = winches_.winch(i);
+    const double G = w.gear_ratio, I = w.inertia, q0 = s0.motor_speed[i];
     const double drum_speed = q0 / G;
     double passive = w.drum_radius * out.tension[i] - opt_.viscous_friction * drum_speed;
     if (opt_.coulomb_friction > 0)
@@ -443,7 +429,7 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
     const double a0 = G * passive / I;  // motor acceleration from everything but motor and brake
     double q1 = 0.0, current = 0.0, v = 0.0;
     if (mode == DriveMode::Torque) {
-      const double t = std::clamp(value[i], -opt_.max_motor_torque, opt_.max_motor_torque);
+      const double t = std::clamp(value[i], -w.max_torque, w.max_torque);
       out.motor_torque[i] = t;
       q1 = q0 + h * (a0 - G * G * t / I);
     } else {
@@ -460,7 +446,7 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
     if (brake[static_cast<size_t>(i)]) {
       // Stick-slip brake: it stops the motor when its holding torque can within the step, else it
       // slips and takes G^2 tau_b h / I of motor speed.
-      const double dq = h * G * G * opt_.brake_holding_torque / I;
+      const double dq = h * G * G * w.brake_torque / I;
       if (std::abs(q1) <= dq) {
         q1 = 0.0;
         if (mode == DriveMode::Voltage) {
@@ -474,7 +460,7 @@ SimulatorStatus Simulator::advance(DriveMode mode, const CableVector& value,
     if (mode == DriveMode::Voltage) out.motor_torque[i] = dc.torque_constant * current;
     out.armature_voltage[i] = v;
     next.motor_current[i] = current;
-    next.motor_speed[i] = std::clamp(q1, -opt_.max_motor_speed, opt_.max_motor_speed);
+    next.motor_speed[i] = std::clamp(q1, -w.max_speed, w.max_speed);
   }
 
   // Semi-implicit Euler: velocities first, then positions with the new velocities.

@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <cmath>
 #include <string>
 
@@ -80,6 +81,18 @@ DeviceSpec completedDevice(const RobotSpec& spec) {
   positive(L.max_speed, "limits.max_speed", robot);
   positive(L.max_interaction_force, "limits.max_interaction_force", robot);
   positive(L.max_motor_speed, "limits.max_motor_speed", robot);
+  // The over-speed threshold against the motors' physical limits (winch.max_speed): the default
+  // comes down to the fastest motor's; one set above it could never fire.
+  double fastest = 0.0;
+  for (const Cable& c : spec.cables) fastest = std::max(fastest, c.winch.max_speed);
+  if (n > 0 && L.max_motor_speed > fastest) {
+    if (L.max_motor_speed != DeviceLimits{}.max_motor_speed)
+      throw Error(fmt::format(
+          "robot '{}': key 'device.limits.max_motor_speed': {} rad/s is above every motor's "
+          "winch.max_speed (the fastest: {} rad/s), so the over-speed rule could never fire",
+          robot, L.max_motor_speed, fastest));
+    L.max_motor_speed = fastest;
+  }
   if (d.brakes.empty()) d.brakes.assign(static_cast<size_t>(n), true);
   if (static_cast<int>(d.brakes.size()) != n)
     throw Error(fmt::format("robot '{}': key 'device.brakes': needs {} values, got {}", robot, n,

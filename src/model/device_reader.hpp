@@ -238,6 +238,14 @@ DeviceSpec readDevice(const Reader& top, const RobotSpec& s) {
     L.max_speed = devicePositive(lr, "max_speed", L.max_speed);
     L.max_interaction_force = devicePositive(lr, "max_interaction_force", L.max_interaction_force);
     L.max_motor_speed = devicePositive(lr, "max_motor_speed", L.max_motor_speed);
+    // The fault threshold against the motors' physical limits (winch.max_speed).
+    double fastest = 0.0;
+    for (const Cable& c : s.cables) fastest = std::max(fastest, c.winch.max_speed);
+    if (lr.has("max_motor_speed") && n > 0 && L.max_motor_speed > fastest)
+      lr.failAt("max_motor_speed",
+                fmt::format("{} rad/s is above every motor's winch.max_speed (the fastest: {} "
+                            "rad/s), so the over-speed rule could never fire",
+                            L.max_motor_speed, fastest));
     if (const YAML::Node wn = lr.get("workspace")) {
       Reader wr(ctx, wn, "device.limits.workspace", {"min", "min_mm_deg", "max", "max_mm_deg"});
       L.workspace_min = wr.pose("min", s.motion, true);

@@ -11,6 +11,7 @@
 #include <cstdlib>
 #include <filesystem>
 #include <fstream>
+#include <limits>
 #include <numbers>
 #include <set>
 #include <sstream>
@@ -149,7 +150,7 @@ class MapReader {
   }
   /// The key as written (k, or k with one of the unit suffixes) and its node.
   std::pair<YAML::Node, std::string> written(const std::string& k) const {
-    for (const char* suffix : {"", "_mm", "_deg", "_mm_deg"}) {
+    for (const char* suffix : {"", "_mm", "_deg", "_mm_deg", "_rpm"}) {
       if (YAML::Node n = get(k + suffix)) return {n, sub(k + suffix)};
     }
     return {node_, sub(k)};
@@ -162,6 +163,11 @@ class MapReader {
   double positive(const std::string& k, double v) const {
     if (!(v > 0)) failAt(k, fmt::format("must be > 0, got {}", v));
     return v;
+  }
+  /// A limit > 0 under key (SI) or key<suffix> (scaled by factor); infinity (none) when absent.
+  double limit(const std::string& k, const std::string& suffix = {}, double factor = 1.0) const {
+    constexpr double kNone = std::numeric_limits<double>::infinity();
+    return positive(k, suffix.empty() ? num(k, kNone) : scaled(k, suffix, factor, kNone, false));
   }
 
   /// A list of numbers.
@@ -408,7 +414,8 @@ Cable readCable(const Ctx& ctx, const YAML::Node& n, const std::string& path,
   }
   if (YAML::Node w = r.get("winch")) {
     MapReader wr(ctx, w, r.sub("winch"),
-                 {"drum_radius", "drum_radius_mm", "gear_ratio", "counts_per_turn", "inertia"});
+                 {"drum_radius", "drum_radius_mm", "gear_ratio", "counts_per_turn", "inertia",
+                  "max_torque", "max_speed", "max_speed_rpm", "brake_torque"});
     c.winch.drum_radius = wr.length("drum_radius", 0);
     if (c.winch.drum_radius < 0)
       wr.failAt("drum_radius", fmt::format("must be >= 0, got {}", c.winch.drum_radius));
@@ -421,12 +428,16 @@ Cable readCable(const Ctx& ctx, const YAML::Node& n, const std::string& path,
     c.winch.counts_per_turn = static_cast<int>(counts);
     c.winch.inertia = wr.num("inertia", 0);
     if (c.winch.inertia < 0) ctx.fail(wr.get("inertia"), wr.sub("inertia"), "must be >= 0");
+    c.winch.max_torque = wr.limit("max_torque");
+    c.winch.max_speed = wr.limit("max_speed", "_rpm", 2.0 * std::numbers::pi / 60.0);
+    c.winch.brake_torque = wr.limit("brake_torque");
   }
   return c;
 }
 
 Block readBlock(const Ctx& ctx, const YAML::Node& n, const std::string& path, bool planar) {
-  MapReader r(ctx, n, path, {"name", "guide", "home", "home_mm", "home_deg"});
+  MapReader r(ctx, n, path,
+              {"name", "guide", "home", "home_mm", "home_deg", "max_speed", "max_acceleration"});
   Block b;
   b.name = r.str("name", "", true);
   if (b.name.empty()) ctx.fail(r.get("name"), r.sub("name"), "must not be empty");
@@ -473,6 +484,8 @@ Block readBlock(const Ctx& ctx, const YAML::Node& n, const std::string& path, bo
                "an arc guide's coordinate is an angle: use home or home_deg");
     b.home = r.angle("home", 0);
   }
+  b.max_speed = r.limit("max_speed");
+  b.max_acceleration = r.limit("max_acceleration");
   if (!(b.guide.min < b.guide.max)) ctx.fail(g, gp, "min must be below max");
   if (b.home < b.guide.min || b.home > b.guide.max)
     r.failAt("home", fmt::format("{} is outside the guide travel [{}, {}]", b.home, b.guide.min,

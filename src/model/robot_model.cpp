@@ -177,6 +177,9 @@ RobotModel::RobotModel(RobotSpec spec) : s_(std::move(spec)) {
     if (bl.home < g.min || bl.home > g.max)
       throw Error(fmt::format("{}: home {} outside the guide travel [{}, {}]", where, bl.home,
                               g.min, g.max));
+    if (!(bl.max_speed > 0)) throw Error(where + ": max_speed must be > 0 (may be infinite)");
+    if (!(bl.max_acceleration > 0))
+      throw Error(where + ": max_acceleration must be > 0 (may be infinite)");
     if (planar && (std::abs(g.position(bl.home).z()) > 1e-12 || std::abs(g.direction.z()) > 1e-12 ||
                    (g.type == Guide::Type::Arc && std::abs(std::abs(g.axis.z()) - 1) > 1e-12)))
       throw Error(where + ": planar robots need guides in the xy plane");
@@ -247,6 +250,12 @@ RobotModel::RobotModel(RobotSpec spec) : s_(std::move(spec)) {
     if (!(c.winch.gear_ratio > 0)) throw Error(where + ": winch gear_ratio must be > 0");
     if (c.winch.counts_per_turn < 0) throw Error(where + ": winch counts_per_turn must be >= 0");
     if (c.winch.inertia < 0) throw Error(where + ": winch inertia must be >= 0");
+    if (!(c.winch.max_torque > 0))
+      throw Error(where + ": winch max_torque must be > 0 (may be infinite)");
+    if (!(c.winch.max_speed > 0))
+      throw Error(where + ": winch max_speed must be > 0 (may be infinite)");
+    if (!(c.winch.brake_torque > 0))
+      throw Error(where + ": winch brake_torque must be > 0 (may be infinite)");
   }
   for (int k = 0; k < m; ++k) {
     if (s_.home[k] < s_.workspace_min[k] || s_.home[k] > s_.workspace_max[k])

@@ -4,13 +4,16 @@
 #include <yaml-cpp/yaml.h>
 
 #include <algorithm>
+#include <cmath>
 
 namespace cablekit {
 
 namespace {
 
-/// The `device:` section (docs/robot-format.md "device"), SI, only what the spec sets.
-void writeDevice(YAML::Emitter& e, const RobotSpec& s, const DeviceSpec& d) {
+/// The `device:` section (docs/robot-format.md "device"), SI, only what the spec sets; the
+/// over-speed threshold as completed (a default lowered to the motors' max_speed).
+void writeDevice(YAML::Emitter& e, const RobotSpec& s, const DeviceSpec& d,
+                 double max_motor_speed) {
   auto list = [&](const auto& v) {
     e << YAML::Flow << YAML::BeginSeq;
     for (Eigen::Index k = 0; k < v.size(); ++k) e << v[k];
@@ -75,7 +78,7 @@ void writeDevice(YAML::Emitter& e, const RobotSpec& s, const DeviceSpec& d) {
     e << YAML::EndMap;
   }
   e << YAML::Key << "max_interaction_force" << YAML::Value << L.max_interaction_force;
-  e << YAML::Key << "max_motor_speed" << YAML::Value << L.max_motor_speed << YAML::EndMap;
+  e << YAML::Key << "max_motor_speed" << YAML::Value << max_motor_speed << YAML::EndMap;
   const FaultThresholds& f = d.faults;
   e << YAML::Key << "faults" << YAML::Value << YAML::BeginMap;
   e << YAML::Key << "encoder_window" << YAML::Value << f.encoder_window;
@@ -130,6 +133,10 @@ std::string robotYaml(const RobotModel& model) {
     for (Eigen::Index k = 0; k < p.size(); ++k) e << p[k];
     e << YAML::EndSeq;
   };
+  // A limit only when there is one (absent: unlimited).
+  auto finiteKey = [&](const char* key, double v) {
+    if (std::isfinite(v)) e << YAML::Key << key << YAML::Value << v;
+  };
   e << YAML::BeginMap;
   e << YAML::Key << "name" << YAML::Value << s.name;
   if (!s.description.empty()) e << YAML::Key << "description" << YAML::Value << s.description;
@@ -176,7 +183,10 @@ std::string robotYaml(const RobotModel& model) {
       }
       e << YAML::Key << "min" << YAML::Value << b.guide.min << YAML::Key << "max" << YAML::Value
         << b.guide.max << YAML::EndMap;
-      e << YAML::Key << "home" << YAML::Value << b.home << YAML::EndMap;
+      e << YAML::Key << "home" << YAML::Value << b.home;
+      finiteKey("max_speed", b.max_speed);
+      finiteKey("max_acceleration", b.max_acceleration);
+      e << YAML::EndMap;
     }
     e << YAML::EndSeq;
   }
@@ -231,12 +241,15 @@ std::string robotYaml(const RobotModel& model) {
     e << YAML::Key << "winch" << YAML::Value << YAML::Flow << YAML::BeginMap << YAML::Key
       << "drum_radius" << YAML::Value << c.winch.drum_radius << YAML::Key << "gear_ratio"
       << YAML::Value << c.winch.gear_ratio << YAML::Key << "counts_per_turn" << YAML::Value
-      << c.winch.counts_per_turn << YAML::Key << "inertia" << YAML::Value << c.winch.inertia
-      << YAML::EndMap;
+      << c.winch.counts_per_turn << YAML::Key << "inertia" << YAML::Value << c.winch.inertia;
+    finiteKey("max_torque", c.winch.max_torque);
+    finiteKey("max_speed", c.winch.max_speed);
+    finiteKey("brake_torque", c.winch.brake_torque);
+    e << YAML::EndMap;
     e << YAML::EndMap;
   }
   e << YAML::EndSeq;
-  if (s.device) writeDevice(e, s, *s.device);
+  if (s.device) writeDevice(e, s, *s.device, model.device().limits.max_motor_speed);
   e << YAML::EndMap;
   std::string out = e.c_str();
   out += "\n";

@@ -12,7 +12,8 @@ namespace cablekit {
 
 /// Options of BlockTracker.
 struct BlockTrackingOptions {
-  /// Highest set-point speed of each block (m/s for lines, rad/s for arcs); infinite: none.
+  /// Highest set-point speed of each block (m/s for lines, rad/s for arcs), below the block's own
+  /// max_speed (the robot's block data) when lower; infinite: the block's.
   double max_speed = std::numeric_limits<double>::infinity();
   /// Empty when valid, otherwise what is wrong.
   std::string validate() const;

@@ -5,6 +5,7 @@
 // names the type and its options; makeController() builds one. update() is real-time.
 #pragma once
 
+#include <limits>
 #include <memory>
 #include <optional>
 #include <string>
@@ -15,10 +16,10 @@
 #include "cablekit/control/force_field.hpp"
 #include "cablekit/control/joint_pid.hpp"
 #include "cablekit/control/pose_estimator.hpp"
-#include "cablekit/trajectory/trajectory.hpp"
 #include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/model/drive_io.hpp"
+#include "cablekit/trajectory/trajectory.hpp"
 
 namespace cablekit {
 
@@ -68,7 +69,8 @@ struct ControllerSpec {
   // Moving pulley-blocks.
   bool track_blocks = false;  ///< The blocks follow the end-effector (thesis 3.24).
   BlockVector blocks;         ///< Fixed blocks, or where tracking starts; empty: home.
-  double block_max_speed = BlockServo{}.max_speed;  ///< Tracking speed limit (m/s or rad/s).
+  /// Tracking speed limit (m/s or rad/s) below each block's own max_speed; infinite: the blocks'.
+  double block_max_speed = std::numeric_limits<double>::infinity();
   /// Empty when valid for the robot, otherwise what is wrong (naming the field).
   std::string validate(const RobotModel& model) const;
 };

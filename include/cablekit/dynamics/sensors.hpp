@@ -1,5 +1,5 @@
 // Sensors of a simulated device, sampled as its drives sample them: incremental encoders on the
-// motors (counts of counts_per_turn per motor turn, kinematics/elongation.hpp) and the table
+// motors (counts of counts_per_turn per motor turn, kinematics/winch_map.hpp) and the table
 // potentiometer of Sophia-3 (thesis 4.11.4: Vishay 157, 340 deg travel, read by a 12-bit 0-10 V
 // input, EL3064) with seeded Gaussian noise and quantisation, and the block axes' positions.
 // sample() is real-time.
@@ -12,6 +12,7 @@
 #include <vector>
 
 #include "cablekit/dynamics/simulator.hpp"
+#include "cablekit/kinematics/winch_map.hpp"
 #include "cablekit/model/drive_io.hpp"
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/types.hpp"
@@ -38,7 +39,8 @@ struct SensorOptions {
 /// Encoders and potentiometer of one simulated robot; one per simulator.
 class Sensors {
  public:
-  /// Checks the options (throws cablekit::Error) and takes counts_per_turn from the winches.
+  /// Checks the options (throws cablekit::Error) and takes counts_per_turn from the robot's winch
+  /// map (counts_per_turn_if_unknown where the robot file gives none).
   Sensors(const RobotModel& model, SensorOptions options = {});
   /// Samples the simulator's state into r (sized once; no allocation afterwards); zeros when the
   /// simulator's robot has another number of cables.
@@ -46,7 +48,7 @@ class Sensors {
   /// Forgets the previous sample (the next speed is 0) and restarts the noise sequence.
   void reset();
   /// Counts per motor turn used for motor i (0: exact angle).
-  int countsPerTurn(int i) const { return winch_[static_cast<size_t>(i)].counts_per_turn; }
+  int countsPerTurn(int i) const { return winches_.winch(i).counts_per_turn; }
   /// Tilt of one potentiometer code (rad): full scale / 2^bits, 0 without quantisation.
   double potentiometerStep() const noexcept { return step_; }
   /// The options.
@@ -54,7 +56,7 @@ class Sensors {
 
  private:
   SensorOptions opt_;
-  std::vector<Winch> winch_;
+  WinchMap winches_;
   double tilt_ = 0.0, step_ = 0.0;
   std::mt19937_64 rng_;
   std::normal_distribution<double> noise_;

@@ -1,10 +1,10 @@
 // Forward simulation of a cable robot: rigid platform (platform.hpp), unilateral elastic cables
-// (logarithmic strain, thesis 5.20-5.21), winches with inertia and friction, motors with torque
-// and speed limits, brakes, DC gear-motors driven by voltage through an H-bridge, moving
-// pulley-blocks on position-mode axes, fixed-step semi-implicit Euler integration (default
-// 10 kHz). Equations: docs/dynamics.md.
-// step() is real-time: noexcept, allocation-free, returns a status and on failure leaves the
-// state as it was.
+// (logarithmic strain, thesis 5.20-5.21), winches with inertia and friction (kinematics/
+// winch_map.hpp), motors with the torque and speed limits of the robot's winches, brakes, DC
+// gear-motors driven by voltage through an H-bridge, moving pulley-blocks on position-mode axes,
+// fixed-step semi-implicit Euler integration (default 10 kHz). Equations: docs/dynamics.md. step()
+// is real-time: noexcept, allocation-free, returns a status and on failure leaves the state as it
+// was.
 #pragma once
 
 #include <bitset>
@@ -14,6 +14,7 @@
 
 #include "cablekit/dynamics/platform.hpp"
 #include "cablekit/kinematics/inverse.hpp"
+#include "cablekit/kinematics/winch_map.hpp"
 #include "cablekit/model/drive_io.hpp"
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/types.hpp"
@@ -40,17 +41,13 @@ struct DcMotor {
 
 /// The position-mode axis that moves each pulley-block along its guide (Sophia-3: a servomotor on a
 /// ball screw, thesis 4.4, 4.11.3): the drive's position loop is a first-order lag toward the
-/// set-point, s' = (s_cmd - s) / time_constant, with its speed and acceleration limited. The cable
-/// load on the block is taken by the screw (its reaction is not simulated). Defaults: Sophia-3.
+/// set-point, s' = (s_cmd - s) / time_constant, within the block's max_speed and
+/// max_acceleration (the robot's block data). The cable load on the block is taken by the screw
+/// (its reaction is not simulated).
 struct BlockServo {
   /// Closed-loop time constant of the position loop (s): 10 ms (assumed: a 16 Hz position
   /// bandwidth for a servo drive on a ball screw; the thesis gives none).
   double time_constant = 0.01;
-  /// Speed limit (m/s on lines, rad/s on arcs): 0.75 m/s, the operating speed of the thesis
-  /// (4.4: 3550 rpm on the 12.7 mm lead screw).
-  double max_speed = 0.75;
-  /// Acceleration limit (m/s^2 or rad/s^2): 7.5, the nominal value of thesis 4.4.1; infinite: none.
-  double max_acceleration = 7.5;
   /// Returns an empty string when valid, otherwise what is wrong.
   std::string validate() const;
 };
@@ -61,7 +58,8 @@ struct BlockServo {
 /// controller drive DriveMode::Voltage (docs/dynamics.md, "DC gear-motors"). Real-time.
 double dutyForTorque(const DcMotor& m, double tau, double q_dot) noexcept;
 
-/// Settings of a Simulator; the same for every cable. Defaults are the ones listed here.
+/// Settings of a Simulator; the same for every cable. Defaults are the ones listed here. The motor
+/// limits (torque, speed, brake) and the block axes' limits come from the robot (Winch, Block).
 struct SimulatorOptions {
   double time_step = 1e-4;  ///< Physics step h (s): 10 kHz.
   /// EA (N) for cables the model calls inextensible (no EA, no spring): 2e4 N, a stiff cable
@@ -73,16 +71,10 @@ struct SimulatorOptions {
   double coulomb_friction = 0.0;  ///< Coulomb winch friction at the drum (N m).
   /// Drum speed (rad/s) over which Coulomb friction rises smoothly: tau_c tanh(w / this).
   double coulomb_smoothing_speed = 1e-2;
-  double max_motor_torque = std::numeric_limits<double>::infinity();  ///< |tau| limit (N m).
-  double max_motor_speed = std::numeric_limits<double>::infinity();   ///< |q'| limit (rad/s).
   double drum_radius_if_unknown = 0.01;    ///< Used where the model's drum radius is 0 (m).
   double winch_inertia_if_unknown = 1e-4;  ///< Used where the model's inertia is 0 (kg m^2).
-  /// Holding torque of an engaged brake on the motor shaft (N m); the brake holds the motor still
-  /// while the other torques stay below it and slips with this torque otherwise (Sophia-3's
-  /// servomotors, thesis 4.3.1 and 4.11.1). Infinite: an ideal brake that holds any load.
-  double brake_holding_torque = std::numeric_limits<double>::infinity();
-  DcMotor dc_motor;        ///< The motors of DriveMode::Voltage.
-  BlockServo block_servo;  ///< The axes of the moving pulley-blocks (every block).
+  DcMotor dc_motor;                        ///< The motors of DriveMode::Voltage.
+  BlockServo block_servo;  ///< The position loop of the moving pulley-blocks' axes (every block).
   /// Returns an empty string when valid, otherwise what is wrong.
   std::string validate() const;
 };
@@ -131,6 +123,8 @@ struct SimulatorOutputs {
 class Simulator {
  public:
   /// Checks options and the winches (throws cablekit::Error naming what is wrong); state at home.
+  /// The winch map completes the model's winches with drum_radius_if_unknown and
+  /// winch_inertia_if_unknown.
   explicit Simulator(const RobotModel& model, SimulatorOptions options = {});
 
   /// Platform at rest at pose, motors at rest with the rest lengths that give tensions f
@@ -178,11 +172,13 @@ class Simulator {
   /// l = l0 e^{f/EA} + L0 + f/k_spring (thesis 5.21, 5.27), 0 when slack; k gets dl/df inverted.
   double elasticTension(int i, double l, double l0, double& k) const noexcept;
   /// Unstretched cable length at motor angle q of cable i (motorAngle's inverse).
-  double restLength(int i, double q) const noexcept;
+  double restLength(int i, double q) const noexcept { return winches_.restLength(i, q); }
   /// Drum radius used for cable i (the model's, or the fallback of the options) (m).
-  double drumRadius(int i) const noexcept { return radius_[i]; }
+  double drumRadius(int i) const noexcept { return winches_.winch(i).drum_radius; }
   /// Drum-side inertia used for cable i (kg m^2).
-  double drumInertia(int i) const noexcept { return inertia_[i]; }
+  double drumInertia(int i) const noexcept { return winches_.winch(i).inertia; }
+  /// The simulated winches: the model's, completed with the options' fallbacks.
+  const WinchMap& winches() const { return winches_; }
   /// The options the simulator was built with.
   const SimulatorOptions& options() const { return opt_; }
   /// The simulated robot.
@@ -208,8 +204,8 @@ class Simulator {
   SimulatorOutputs outs_[2];
   int cur_ = 0;
   KinematicsData kin_;
-  std::vector<Winch> winch_;  // the model's winches with the fallbacks of the options
-  CableVector radius_, inertia_, l0_zero_, spring_l0_;
+  WinchMap winches_;  // the model's winches with the fallbacks of the options
+  CableVector spring_l0_;
   BlockVector no_blocks_;     // size 0: "hold the set-points"
   bool block_rates_ = false;  // cable damping with blocks: the length rate needs dl/ds
   Vec3 gravity_;

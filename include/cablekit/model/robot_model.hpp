@@ -1,6 +1,7 @@
 // RobotModel: the immutable description of a cable robot (DESIGN.md, layer `model`).
 #pragma once
 
+#include <limits>
 #include <optional>
 #include <string>
 #include <vector>
@@ -73,6 +74,10 @@ struct Block {
   std::string name;   ///< Unique name.
   Guide guide;        ///< Where it can move.
   double home = 0.0;  ///< Coordinate at the home configuration.
+  /// Speed limit of the block's axis (m/s on lines, rad/s on arcs); infinite: none.
+  double max_speed = std::numeric_limits<double>::infinity();
+  /// Acceleration limit of the block's axis (m/s^2 or rad/s^2); infinite: none.
+  double max_acceleration = std::numeric_limits<double>::infinity();
 };
 
 /// How a cable leaves the frame.
@@ -112,12 +117,18 @@ struct SeriesSpring {
   double free_length = 0.0;  ///< L0 (m).
 };
 
-/// Winch between the motor and the cable.
+/// Winch between the motor and the cable, with the motor's physical limits.
 struct Winch {
   double drum_radius = 0.0;  ///< Radius on which the cable is wound (m); 0 when unknown.
   double gear_ratio = 1.0;   ///< Motor turns per drum turn.
   int counts_per_turn = 0;   ///< Encoder counts per motor turn (0 when unknown).
   double inertia = 0.0;      ///< Rotor plus drum inertia reflected to the drum (kg m^2).
+  /// Peak torque the motor delivers (N m at the motor shaft); infinite: unlimited.
+  double max_torque = std::numeric_limits<double>::infinity();
+  /// Highest motor speed (rad/s at the motor shaft); infinite: unlimited.
+  double max_speed = std::numeric_limits<double>::infinity();
+  /// Holding torque of the motor's brake (N m at the motor shaft); infinite: an ideal brake.
+  double brake_torque = std::numeric_limits<double>::infinity();
 };
 
 /// One cable with its routing, limits and drive.
