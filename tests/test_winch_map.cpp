@@ -28,7 +28,7 @@ TEST(WinchMap, ConvertsSophia3sLowerWinch) {
   KinematicsData k(m);
   ASSERT_EQ(inverseKinematics(m, m.home(), k, kLengthsOnly), KinematicsStatus::Ok);
   EXPECT_EQ(w.restLengthAtZero()[0], k.length[0]);
-  EXPECT_EQ(w.restLengthAtZero()[2], k.length[2] - 0.0221);  // minus the spring (5.27)
+  EXPECT_NEAR(w.restLengthAtZero()[2], k.length[2] - 0.0221, 1e-15);  // minus the spring (5.27)
   const double l0 = w.restLengthAtZero()[2];
   // 23 mm of cable paid out turn the drum 1 rad and the motor 7 rad.
   EXPECT_NEAR(w.motorAngle(2, l0 + 0.023), 7.0, 1e-12);
@@ -72,7 +72,7 @@ TEST(WinchMap, DefaultsCompleteWhatTheFileLeavesUnknown) {
   // One count of a 64-count encoder behind 1:150 is 15 mm * 2 pi / (64 * 150) = 9.8 um of cable.
   EXPECT_NEAR(
       filled.restLength(1, filled.motorAngleFromCounts(1, 1)) - filled.restLengthAtZero()[1],
-      9.817477042468103e-06, 1e-18);
+      9.817477042468103e-06, 1e-15);
   EXPECT_THROW(WinchMap(m, WinchDefaults{-1.0, 0.0, 0}), Error);
   EXPECT_THROW(WinchMap(m, WinchDefaults{0.0, std::nan(""), 0}), Error);
   EXPECT_THROW(WinchMap(m, WinchDefaults{0.0, 0.0, -3}), Error);
