@@ -92,6 +92,8 @@ std::string invariantViolations(const RobotModel& m) {
       bad << "block " << b.name << " min/max\n";
     if (!(b.home >= g.min && b.home <= g.max))
       bad << "block " << b.name << " home outside travel\n";
+    if (!(b.max_speed > 0 && b.max_acceleration > 0))
+      bad << "block " << b.name << " axis limits not > 0\n";
   }
 
   std::set<std::string> cableNames;
@@ -138,7 +140,8 @@ std::string invariantViolations(const RobotModel& m) {
       bad << w << "spring\n";
     if (!(std::isfinite(c.winch.drum_radius) && c.winch.drum_radius >= 0 &&
           std::isfinite(c.winch.gear_ratio) && c.winch.gear_ratio > 0 &&
-          c.winch.counts_per_turn >= 0 && std::isfinite(c.winch.inertia) && c.winch.inertia >= 0))
+          c.winch.counts_per_turn >= 0 && std::isfinite(c.winch.inertia) && c.winch.inertia >= 0 &&
+          c.winch.max_torque > 0 && c.winch.max_speed > 0 && c.winch.brake_torque > 0))
       bad << w << "winch\n";
   }
   return bad.str();
