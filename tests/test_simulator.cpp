@@ -235,6 +235,7 @@ TEST(Simulator, MotorTorqueAndSpeedLimitsHold) {
   // The limits are the robot's winch data (winch.max_torque, winch.max_speed).
   RobotSpec spec = loadRobot("sophia3").spec();
   for (Cable& c : spec.cables) c.winch.max_torque = 0.05, c.winch.max_speed = 20;
+  if (spec.device) spec.device->limits.max_motor_speed = 20;  // not above the motors' own
   const RobotModel r(spec);
   Simulator sim(r);
   sim.reset(r.home(), CableVector::Zero(3));

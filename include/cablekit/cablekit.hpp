@@ -34,6 +34,7 @@
 #include "cablekit/kinematics/elongation.hpp"
 #include "cablekit/kinematics/forward.hpp"
 #include "cablekit/kinematics/inverse.hpp"
+#include "cablekit/kinematics/winch_map.hpp"
 #include "cablekit/model/device.hpp"
 #include "cablekit/model/drive_io.hpp"
 #include "cablekit/model/import.hpp"
