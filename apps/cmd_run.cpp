@@ -69,10 +69,11 @@ struct Step {
   std::string text;  ///< The line as written (for messages).
   std::string cmd;
   HostCommand host;
-  double wait = 0.0;      ///< wait: seconds.
-  std::string until;      ///< wait: a state name or "exercise_done".
-  double timeout = 60.0;  ///< wait until: give up after this long (s).
-  std::string exercise;   ///< exercise: its name.
+  double wait = 0.0;       ///< wait: seconds.
+  std::string until;       ///< wait: a state name or "exercise_done".
+  double timeout = 60.0;   ///< wait until: give up after this long (s).
+  std::string exercise;    ///< exercise: its name.
+  std::string controller;  ///< exercise: the controller asked for (empty: the runtime's own).
 };
 
 std::optional<DeviceEvent> hostEvent(const std::string& c) {
@@ -146,7 +147,8 @@ Step parseStep(const std::string& line, const std::string& where, const RobotMod
     s.host.event = DeviceEvent::StartTask;
     if (j.contains("controller") && !j["controller"].is_string())
       throw Error(fmt::format("{}: \"controller\" must be a string", where));
-    if (j.contains("controller")) s.until = j["controller"].get<std::string>();  // checked later
+    if (j.contains("controller"))
+      s.controller = j["controller"].get<std::string>();  // checked later
     return s;
   }
   if (s.cmd == "repair" || s.cmd == "press_button" || s.cmd == "release_button") return s;
@@ -431,16 +433,16 @@ int cmdRun(const RunArgs& a) {
     }
     HostCommand h = s.host;
     if (s.cmd == "exercise") {
-      if (!s.until.empty()) {
-        const auto t = parseControllerType(s.until);
+      if (!s.controller.empty()) {
+        const auto t = parseControllerType(s.controller);
         const bool built =
             t && (*t == cs.type || std::find(ro.alternatives.begin(), ro.alternatives.end(), *t) !=
                                        ro.alternatives.end());
         if (!built)
           throw Error(fmt::format(
               "{}:{}: exercise {}: controller {} is not one this robot can use ({}{}{})",
-              scriptName, s.line, s.exercise, s.until, ctlName, ro.alternatives.empty() ? "" : ", ",
-              [&] {
+              scriptName, s.line, s.exercise, s.controller, ctlName,
+              ro.alternatives.empty() ? "" : ", ", [&] {
                 std::string v;
                 for (const ControllerType a : ro.alternatives)
                   v += (v.empty() ? "" : ", ") + std::string(toString(a));

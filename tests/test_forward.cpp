@@ -268,3 +268,96 @@ cables:
   EXPECT_EQ(res.status, ForwardStatus::Converged);
   EXPECT_LT((res.pose - m).norm(), 1e-9) << res.pose.transpose();
 }
+
+// The prior at the warm start (ForwardOptions::prior_weight): the estimate minimises
+// |l(x) - l|^2 + w^2 |x - x0|^2, whose minimiser for lengths of a small step d from x0 is, to
+// first order, x0 + (J^T J + w^2 I)^-1 J^T J d (J: the length Jacobian at x0, here by central
+// differences; the second-order terms are ~|d|^2, 1e-7 here, hence 0.5 % of |d|). Checked on
+// CUBE^2 off home, where every direction is seen; w = 0 recovers d.
+TEST(ForwardKinematics, PriorAtTheWarmStartIsTheRegularisedLeastSquaresStep) {
+  const RobotModel r = loadRobot("cube2");
+  const double mm = 1e-3, deg = std::numbers::pi / 180;
+  Pose x0(6), d(6);
+  x0 << 20 * mm, -10 * mm, 15 * mm, 2 * deg, 1 * deg, 3 * deg;
+  d << 40e-6, -30e-6, 20e-6, 1e-4, -2e-4, 3e-4;
+  KinematicsData k(r);
+  ASSERT_EQ(inverseKinematics(r, Pose(x0 + d), r.homeBlocks(), k), KinematicsStatus::Ok);
+  const CableVector l = k.length;
+  const Eigen::MatrixXd J = test::numericLengthJacobian(r, x0, r.homeBlocks());
+  ForwardWorkspace ws(r);
+  ForwardResult res;
+  for (const double w : {0.0, 0.01, 0.03}) {
+    ForwardOptions o;
+    o.prior_weight = w;
+    o.residual_tolerance = 0.0;
+    o.accept_residual = 1e-4;  // the prior leaves a residual: a biased solution is accepted
+    ASSERT_TRUE(o.validate().empty());
+    forwardKinematics(r, l, x0, o, ws, res);
+    const Eigen::MatrixXd H = J.transpose() * J + w * w * Eigen::MatrixXd::Identity(6, 6);
+    const Eigen::VectorXd expected = H.ldlt().solve(J.transpose() * J * d);
+    const Eigen::VectorXd got = res.pose - x0;
+    EXPECT_LT((got - expected).norm(), 5e-3 * d.norm())
+        << "w " << w << ": " << got.transpose() << " vs " << expected.transpose();
+    if (w == 0.0) {
+      EXPECT_LT((got - d).norm(), 1e-9);
+    } else {
+      EXPECT_GT((got - d).norm(), 1e-2 * d.norm()) << "w " << w << ": the prior had no effect";
+    }
+  }
+  ForwardOptions bad;
+  bad.prior_weight = -1;
+  EXPECT_NE(bad.validate().find("prior_weight"), std::string::npos);
+}
+
+// CUBE^2 moving along a line at 60 mm/s while yawing slowly, as its encoders count it (64 counts
+// per motor turn, 9.8 um of cable), solved as the runtime does (to half a count, accepted within
+// 5 mm): near home the counts cannot tell yaw, and the translation error comes from it. The prior
+// at the last estimate (w = 0.031, the runtime's for CUBE^2) tracks the translation at least as
+// closely as plain Levenberg-Marquardt, in at most two iterations per sample on average.
+TEST(ForwardKinematics, PriorTracksAMovingCube2AtLeastAsCloselyAsWithout) {
+  const RobotModel r = loadRobot("cube2");
+  const DriveMap d(r);
+  const int n = r.numCables();
+  const double count = 2 * std::numbers::pi / d.winch(0).counts_per_turn;  // rad at the motor
+  const double quantum = count * d.winch(0).drum_radius / d.winch(0).gear_ratio;
+  ForwardOptions o;
+  o.residual_tolerance = 0.5 * quantum;
+  o.step_tolerance = 0.01 * quantum;
+  o.accept_residual = 5e-3;
+  ForwardOptions op = o;
+  op.prior_weight = quantum / std::sqrt(12.0) / (0.09 * 1e-3);
+  EXPECT_NEAR(op.prior_weight, 0.031, 0.001);
+  ForwardWorkspace ws(r);
+  ForwardResult res;
+  Pose xPlain = r.home(), xPrior = r.home();
+  long itPlain = 0, itPrior = 0;
+  double errPlain = 0, errPrior = 0;
+  KinematicsData k(r);
+  const int samples = 1000;
+  for (int s = 1; s <= samples; ++s) {
+    const double t = 1e-3 * s;
+    Pose x = r.home();
+    x[0] = 0.06 * t, x[1] = -0.02 * t, x[2] = 0.03 * t, x[5] = 0.02 * t;  // m, rad
+    ASSERT_EQ(inverseKinematics(r, x, r.homeBlocks(), k, kLengthsOnly), KinematicsStatus::Ok);
+    CableVector l(n);
+    for (int i = 0; i < n; ++i) {  // the counts, back to lengths
+      const double q = std::round(d.motorAngle(i, k.length[i]) / count) * count;
+      l[i] = d.restLength(i, q);
+    }
+    forwardKinematics(r, l, xPlain, o, ws, res);
+    ASSERT_NE(res.status, ForwardStatus::Failed) << s;
+    xPlain = res.pose, itPlain += res.iterations;
+    errPlain = std::max(errPlain, (xPlain.head(3) - x.head(3)).norm());
+    forwardKinematics(r, l, xPrior, op, ws, res);
+    ASSERT_NE(res.status, ForwardStatus::Failed) << s;
+    xPrior = res.pose, itPrior += res.iterations;
+    errPrior = std::max(errPrior, (xPrior.head(3) - x.head(3)).norm());
+  }
+  std::printf(
+      "CUBE^2 line, %d samples: LM iterations %ld plain, %ld with the prior; largest "
+      "translation error %.1f um plain, %.1f um with the prior\n",
+      samples, itPlain, itPrior, 1e6 * errPlain, 1e6 * errPrior);
+  EXPECT_LE(itPrior, 2 * samples);
+  EXPECT_LE(errPrior, errPlain);
+  EXPECT_LT(errPrior, 0.3e-3);
+}

@@ -218,10 +218,8 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
   const DeviceSpec& d = dev;
   EXPECT_LE(r.runtime->maxCommandedTension(), d.limits.f_max.maxCoeff() + 1e-9);
   // Restore: repair, reset, start, calibrate again, back to work (a search that ran past a silent
-  // homing switch to the lower dead point homes up from there). Open: CUBE^2 after a cut cable
-  // (restrung where it sagged on its unbraked motors) does not always autotune home within the
-  // timeout; docs/safety.md.
-  if (fault == F::CableBroken && d.calibration.kind == CalibrationKind::Autotune) return;
+  // homing switch to the lower dead point homes up from there; a cut cable is restrung with the
+  // end-effector put back at home, docs/safety.md).
   r.wait(0.2);
   r.send(E::Start);
   EXPECT_EQ(r.runtime->state(), S::Emergency);  // start alone: refused
@@ -253,11 +251,8 @@ void checkCase(const std::string& robot, F fault, S state, std::uint64_t seed) {
       else if (e.kind == RuntimeEvent::Kind::Transition)
         std::printf("  %.3f %s -> %s (%s)\n", e.time, toString(e.from), toString(e.to), e.cause);
     }
-  // A mended cable of the simulator keeps the slack it ran out while broken (the real repair
-  // re-spools it); the estimate is checked after the other restores.
-  if (fault != F::CableBroken) {
-    EXPECT_LT(r.estimateError(), 1e-3);
-  }
+  // Calibrated again: the estimate within 1 mm of the truth.
+  EXPECT_LT(r.estimateError(), 1e-3);
 }
 
 class FaultTable : public ::testing::TestWithParam<std::tuple<std::string, int>> {};

@@ -99,6 +99,27 @@ double goalTime(const ControllerGoal& g, double now) noexcept {
   return (g.trajectory ? g.trajectory->startTime() : 0.0) + t;
 }
 
+bool limitTensions(const DriveMap& drives, const DcMotor& dc, const CableVector& f_min,
+                   const CableVector& f_max, const CableVector& speed, DriveCommand& cmd,
+                   CableVector& sent) noexcept {
+  const int n = static_cast<int>(cmd.value.size());
+  sent.resize(n);  // no allocation once sized
+  bool changed = false;
+  for (int i = 0; i < n; ++i) {
+    const double w = speed.size() == n ? speed[i] : 0.0;
+    const double tau =
+        cmd.mode == DriveMode::Voltage ? torqueForDuty(dc, cmd.value[i], w) : cmd.value[i];
+    const double f = drives.tension(i, tau);
+    const double c = std::clamp(f, f_min[i], f_max[i]);
+    sent[i] = c;
+    if (c == f) continue;
+    const double t = drives.torque(i, c);
+    cmd.value[i] = cmd.mode == DriveMode::Voltage ? dutyForTorque(dc, t, w) : t;
+    changed = true;
+  }
+  return changed;
+}
+
 CableVector Controller::start(const Pose& x) {
   CableVector f;
   if (!warmStart(x, f))

@@ -86,8 +86,10 @@ int FaultMonitor::check(const SensorReadings& r, const MonitorInput& in, long cy
   // Tensions from the drives' actual torques (static: f = G tau / r); slack below f_min / 2.
   for (int i = 0; i < n; ++i) {
     const double f = drives_.tension(i, r.motor_torque[i]);
-    const double a = in.tension_filter > 0 && has_last_ ? dt / (in.tension_filter + dt) : 1.0;
-    tension_[i] += a * (f - tension_[i]);
+    // Low-pass of time constant faults.tension_filter: torque ripple, the currents of DC motors.
+    // A stale sample (the drive lost) brings nothing new: the estimate holds.
+    const double a = th.tension_filter > 0 && has_last_ ? dt / (th.tension_filter + dt) : 1.0;
+    if (r.fresh[static_cast<size_t>(i)] || !has_last_) tension_[i] += a * (f - tension_[i]);
     auto& st = slack_time_[static_cast<size_t>(i)];
     const double low = 0.5 * lim.f_min[i];
     st = in.drives_enabled && in.tensions_settled && tension_[i] < low ? st + dt : 0.0;

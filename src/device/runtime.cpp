@@ -50,10 +50,8 @@ PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drive
   PoseEstimatorOptions o;
   o.period = period;
   o.forward.accept_residual = d.faults.fk_residual;
-  // Solved to half the coarsest encoder count in cable length: the counts cannot tell poses
-  // closer than that apart (a redundant robot's residual never falls below their rounding), and
-  // chasing it moves a near-singular direction (CUBE^2's yaw at home) for iterations on end
-  // (docs/run.md, "Cycle time").
+  o.forward.estimate_condition = false;  // a converged estimate is used, singular or not
+  // The encoders' resolution in cable length: the coarsest count (thesis 5.6.2: l = r q / G).
   double quantum = 0.0;
   for (int i = 0; i < drives.size(); ++i) {
     const Winch& w = drives.winch(i);
@@ -62,12 +60,18 @@ PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drive
                          2 * std::numbers::pi * w.drum_radius / (w.gear_ratio * w.counts_per_turn));
   }
   if (quantum > 0) {
+    // Solved to half a count (the counts cannot tell closer poses apart; a redundant robot's
+    // residual never falls below their rounding), steps of a hundredth of a count left out.
     o.forward.residual_tolerance = 0.5 * quantum;
-    o.forward.step_tolerance = 1e-10;
+    o.forward.step_tolerance = 0.01 * quantum;
+    // A random-walk prior at the last estimate, the lengths' rounding noise (q / sqrt 12) over
+    // the furthest the end-effector moves in a period (docs/run.md, "Pose estimate"): directions
+    // the lengths barely see (CUBE^2's yaw at home) stay put instead of drifting for iterations.
+    if (d.limits.max_speed > 0)
+      o.forward.prior_weight = quantum / std::sqrt(12.0) / (d.limits.max_speed * period);
   }
-  // Not extrapolated: with the tolerance above, an extrapolated warm start carries CUBE^2's drift
-  // along its near-singular direction from one sample to the next (the estimated speed then
-  // overshoots the over-speed limit in its exercises).
+  // Not extrapolated: with the prior, the last estimate is as good a start (the same iterations
+  // and cycle time in the benchmark); without it, an extrapolated start carried CUBE^2's drift.
   if (involute) o.method = PoseEstimatorMethod::Involute;
   return o;
 }
@@ -257,7 +261,8 @@ std::uint32_t Runtime::leavingLimits() const noexcept {
   const auto& L = dev_.sensors.limits;
   for (size_t k = 0; k < L.size(); ++k)
     if (L[k].block == cal.homing_block &&
-        (s == S::Emergency || (L[k].upper ? phase_ == 0 : phase_ == 3)))
+        (s == S::Emergency ||
+         (L[k].upper ? phase_ == Phase::Begin : phase_ == Phase::UpFromDeadPoint)))
       mask |= 1u << k;
   return mask;
 }
@@ -271,12 +276,15 @@ int Runtime::lowerLimitSwitch() const noexcept {
 
 void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
   entered_ = t_;
-  phase_ = 0;
+  phase_ = Phase::Begin;
   phase_t0_ = t_;
   ControllerGoal hold;
   hold.kind = ControllerGoal::Kind::Hold;
   const CalibrationSpec& cal = dev_.calibration;
-  if (from == S::Emergency) reported_ = 0;
+  if (from == S::Emergency) {  // restored: the rules start afresh (no history from the fault)
+    reported_ = 0;
+    monitor_.reset();
+  }
   if (from == S::WaitingForCalibrationOk && to == S::WaitingForRelease)  // first step (5.23)-(5.25)
     offsetsAt(cal.reference_point, in_.block, cal.hold_tension, true);
   if (from == S::WaitingForCalibrationOk && to == S::WaitingForCommands) {  // known home
@@ -301,7 +309,7 @@ void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
       block_sp_ = raw_.block;
       // On the lower dead point (a search that missed the switch before): up to the switch first.
       const int k = lowerLimitSwitch();
-      if (k >= 0 && ((raw_.limit >> k) & 1u)) phase_ = 3;
+      if (k >= 0 && ((raw_.limit >> k) & 1u)) phase_ = Phase::UpFromDeadPoint;
       break;
     }
     case S::WaitingForCalibrationOk:
@@ -314,6 +322,7 @@ void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
     case S::Autotuning:
       frames_ = 0;
       offset_sum_.setZero();
+      home_sum_.setZero();
       offsets_known_ = false;
       break;
     case S::WaitingForCommands: {
@@ -448,7 +457,6 @@ void Runtime::updateEstimate() noexcept {
   pose_ok_ = false;
   if (!offsets_known_) return;
   const BlockVector& s = homed_ || model_.numBlocks() == 0 ? in_.block : ctl_->blocks();
-  // Singular: converged where the length Jacobian is rank deficient (CUBE^2's yaw at home).
   const ForwardStatus st = estimator_.estimate(in_.motor_angle, f_cmd_, s, x_);
   pose_ok_ = st == ForwardStatus::Converged || st == ForwardStatus::Singular;
   fk_residual_ = estimator_.result().residual;
@@ -502,18 +510,18 @@ void Runtime::progress() noexcept {
       const int b = cal.homing_block;
       const bool on = (raw_.proximity >> cal.homing_switch) & 1u;
       const Guide& g = model_.blocks()[static_cast<size_t>(b)].guide;
-      if (phase_ == 0) {  // coarse search toward the switch
+      if (phase_ == Phase::Begin) {  // coarse search toward the switch
         block_sp_[b] -= cal.homing_coarse_speed * dt;
-        if (on) phase_ = 1;
-      } else if (phase_ == 3) {  // from the lower dead point up to the switch
+        if (on) phase_ = Phase::FineSearch;
+      } else if (phase_ == Phase::UpFromDeadPoint) {  // from the lower dead point up to the switch
         block_sp_[b] += cal.homing_coarse_speed * dt;
-        if (on) phase_ = 1;
-      } else if (phase_ == 1) {  // fine search off its upper edge
+        if (on) phase_ = Phase::FineSearch;
+      } else if (phase_ == Phase::FineSearch) {  // fine search off its upper edge
         block_sp_[b] += cal.homing_fine_speed * dt;
         if (!on) {
           block_zero_[b] = raw_.block[b] - cal.home_offset;  // the edge's coordinate (5.3.2)
           homed_ = true;
-          phase_ = 2;
+          phase_ = Phase::ToCalibration;
         }
       } else {  // to the coordinate of the first calibration step
         const double target = cal.calibration_block + block_zero_[b];
@@ -583,7 +591,7 @@ void Runtime::progress() noexcept {
         CableVector o(model_.numCables());
         for (int i = 0; i < model_.numCables(); ++i)
           o[i] = raw_.motor_angle[i] - motorAngleAt(i, kin_.length[i], ft[i]);
-        if (phase_ == 0) {
+        if (phase_ == Phase::Begin) {
           offset_ = o;
           offsets_known_ = true;
           x_ = xc;
@@ -594,24 +602,32 @@ void Runtime::progress() noexcept {
           g.target = home_;
           g.origin = xc;
           ctl_->setGoal(g, t_);
-          phase_ = 1;
+          phase_ = Phase::Driving;
           phase_t0_ = t_;
           break;
         }
         offset_ += 0.2 * (o - offset_);
-        double d2 = 0.0;
-        for (int i = 0; i < translationDof(model_.motion()); ++i)
-          d2 += (xc[i] - home_[i]) * (xc[i] - home_[i]);
         const bool arrived = (ctl_->reference() - home_).norm() < 1e-9;
-        if (arrived && std::sqrt(d2) < cal.home_tolerance) {
+        if (arrived) {
+          // Blocks of ten frames once the reference is home: the mean pose within the home
+          // tolerance resets the encoders from the mean offsets (a frame's noise, 0.2 mm per axis
+          // on CUBE^2, would make ten single frames in a row within 0.5 mm a matter of luck).
           offset_sum_ += o;
-          if (++frames_ >= 10) {  // reset at home from the mean of ten frames
-            offset_ = offset_sum_ / frames_;
-            handle(E::AutotuneDone, "autotune_done", none);
+          for (int i = 0; i < translationDof(model_.motion()); ++i)
+            home_sum_[i] += xc[i] - home_[i];
+          if (++frames_ >= 10) {
+            if (home_sum_.norm() / frames_ < cal.home_tolerance) {
+              offset_ = offset_sum_ / frames_;
+              handle(E::AutotuneDone, "autotune_done", none);
+            }
+            frames_ = 0;
+            offset_sum_.setZero();
+            home_sum_.setZero();
           }
         } else {
           frames_ = 0;
           offset_sum_.setZero();
+          home_sum_.setZero();
         }
       }
       if (sm_.state() == S::Autotuning && t_ - entered_ > cal.autotune_timeout) {
@@ -681,20 +697,8 @@ void Runtime::limit(DriveCommand& out) noexcept {
     f_cmd_.setZero(n);
     return;
   }
-  const DcMotor& dc = ctl_->spec().dc_motor;
-  for (int i = 0; i < n; ++i) {
-    double tau = out.value[i];
-    if (out.mode == DriveMode::Voltage)  // the steady torque of the duty at the measured speed
-      tau = dc.gear_efficiency * dc.torque_constant *
-            (out.value[i] * (dc.supply_voltage - dc.bridge_drop) +
-             dc.back_emf_constant * raw_.motor_speed[i]) /
-            dc.resistance;
-    const double f = std::clamp(drives_.tension(i, tau), L.f_min[i], L.f_max[i]);
-    f_cmd_[i] = f;
-    max_tension_ = std::max(max_tension_, f);
-    const double t = drives_.torque(i, f);
-    out.value[i] = out.mode == DriveMode::Voltage ? dutyForTorque(dc, t, raw_.motor_speed[i]) : t;
-  }
+  limitTensions(drives_, ctl_->spec().dc_motor, L.f_min, L.f_max, raw_.motor_speed, out, f_cmd_);
+  max_tension_ = std::max(max_tension_, f_cmd_.maxCoeff());
 }
 
 void Runtime::cycle(const CycleTiming& timing) noexcept {
@@ -724,9 +728,8 @@ void Runtime::cycle(const CycleTiming& timing) noexcept {
   mi.fk_residual = fk_residual_;
   mi.blocks = in_.block;
   mi.late = timing.late;
-  mi.tension_filter = dev_.faults.tension_filter;
   mi.limits_leaving = leavingLimits();
-  mi.tensions_settled = t_ - enabled_t0_ >= opt_.tension_ramp + 3 * mi.tension_filter;
+  mi.tensions_settled = t_ - enabled_t0_ >= opt_.tension_ramp + 3 * dev_.faults.tension_filter;
   if (underControl(sm_.state()) && ctl_->spec().type == ControllerType::Joint)
     mi.following_error = static_cast<const JointController&>(*ctl_).followingError();
   if (homed_ && block_sp_.size() == raw_.block.size()) {
@@ -776,7 +779,7 @@ void Runtime::cycle(const CycleTiming& timing) noexcept {
       q_hold_ = raw_.motor_angle;
     }
     cmd_.inhibit = false;
-    if (underControl(s) || (s == S::Autotuning && phase_ == 1)) {
+    if (underControl(s) || (s == S::Autotuning && phase_ == Phase::Driving)) {
       in_.estimate_valid = pose_ok_;  // the controller reuses this cycle's estimate
       in_.estimate = x_;
       ctl_->update(in_, cmd_);

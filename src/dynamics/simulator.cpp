@@ -78,6 +78,11 @@ double dutyForTorque(const DcMotor& m, double tau, double q_dot) noexcept {
   return std::isfinite(d) ? std::clamp(d, -1.0, 1.0) : 0.0;
 }
 
+double torqueForDuty(const DcMotor& m, double d, double q_dot) noexcept {
+  return m.gear_efficiency * m.torque_constant *
+         (d * (m.supply_voltage - m.bridge_drop) + m.back_emf_constant * q_dot) / m.resistance;
+}
+
 const char* toString(SimulatorStatus s) {
   switch (s) {
     case SimulatorStatus::Ok:

@@ -3,6 +3,7 @@
 #include <Eigen/Cholesky>
 #include <Eigen/SVD>
 #include <cmath>
+#include <limits>
 #include <numbers>
 #include <utility>
 
@@ -28,6 +29,7 @@ std::string ForwardOptions::validate() const {
   if (max_iterations < 1) return "max_iterations must be >= 1";
   if (!(residual_tolerance >= 0)) return "residual_tolerance must be >= 0";
   if (!(step_tolerance >= 0)) return "step_tolerance must be >= 0";
+  if (!(prior_weight >= 0 && std::isfinite(prior_weight))) return "prior_weight must be >= 0";
   if (!(initial_damping > 0)) return "initial_damping must be > 0";
   if (!(singular_ratio >= 0 && singular_ratio < 1)) return "singular_ratio must be in [0, 1)";
   if (!(accept_residual > 0)) return "accept_residual must be > 0";
@@ -40,16 +42,19 @@ namespace {
 
 struct Attempt {
   Pose x;
-  double cost = 0;
+  double cost = 0;     // the objective: squared length residual plus the prior's term
+  double lengths = 0;  // squared length residual
   int iterations = 0;
   bool ok = false;  // reached a point where IK is valid
   bool stationary = false;
 };
 
-/// One Levenberg-Marquardt run from x0. `cur` ends holding the kinematics of the final pose.
+/// One Levenberg-Marquardt run from x0 on |l(x) - target|^2 + w^2 |x - x0|^2 (w: the prior's
+/// weight, 0: none). `cur` ends holding the kinematics of the final pose.
 void levenbergMarquardt(const RobotModel& model, const CableVector& target,
-                        const BlockVector& blocks, const Pose& x0, const ForwardOptions& o,
-                        KinematicsData*& cur, KinematicsData*& trial, Attempt& a) noexcept {
+                        const BlockVector& blocks, const Pose& x0, double w,
+                        const ForwardOptions& o, KinematicsData*& cur, KinematicsData*& trial,
+                        Attempt& a) noexcept {
   const int n = model.numCables(), m = model.dof();
   a.x = x0;
   a.iterations = 0;
@@ -58,18 +63,23 @@ void levenbergMarquardt(const RobotModel& model, const CableVector& target,
   if (inverseKinematics(model, a.x, blocks, *cur, kAll) != KinematicsStatus::Ok) return;
   a.ok = true;
   CableVector r = cur->length - target;
-  a.cost = r.squaredNorm();
+  a.lengths = a.cost = r.squaredNorm();
   const double tol2 = o.residual_tolerance * o.residual_tolerance * n;
+  const double w2 = w * w;
   double lambda = o.initial_damping;
   DofMatrix JtJ(m, m), H(m, m);
   Pose g(m), delta(m), xt(m);
   for (; a.iterations < o.max_iterations; ++a.iterations) {
-    if (a.cost <= tol2) {
+    if (a.lengths <= tol2) {
       a.stationary = true;
       return;
     }
     JtJ.noalias() = cur->J.transpose() * cur->J;
     g.noalias() = cur->J.transpose() * r;
+    if (w2 > 0) {
+      JtJ.diagonal().array() += w2;
+      g += w2 * (a.x - x0);
+    }
     const double scale = JtJ.diagonal().maxCoeff();
     bool accepted = false;
     for (int tries = 0; tries < 12 && !accepted; ++tries) {
@@ -88,12 +98,14 @@ void levenbergMarquardt(const RobotModel& model, const CableVector& target,
       }
       xt = a.x + delta;
       if (inverseKinematics(model, xt, blocks, *trial, kAll) == KinematicsStatus::Ok) {
-        const double ct = (trial->length - target).squaredNorm();
+        const double lt = (trial->length - target).squaredNorm();
+        const double ct = lt + (w2 > 0 ? w2 * (xt - x0).squaredNorm() : 0.0);
         if (ct < a.cost) {
           std::swap(cur, trial);
           a.x = xt;
           r = cur->length - target;
           a.cost = ct;
+          a.lengths = lt;
           lambda = std::max(lambda * 0.2, 1e-12);
           accepted = true;
           break;
@@ -147,31 +159,32 @@ void forwardKinematics(const RobotModel& model, const CableVector& lengths,
   best.ok = false;
   bool haveBest = false;
   bool curIsBest = false;  // *cur holds the kinematics at best.x (the last attempt was the best)
-  auto consider = [&](const Pose& seed) {
-    levenbergMarquardt(model, lengths, blocks, seed, o, cur, trial, a);
+  auto consider = [&](const Pose& seed, double w) {
+    levenbergMarquardt(model, lengths, blocks, seed, w, o, cur, trial, a);
     ++res.starts;
     res.iterations += a.iterations;
     curIsBest = false;
-    if (a.ok && (!haveBest || a.cost < best.cost)) {
+    if (a.ok && (!haveBest || a.lengths < best.lengths)) {
       best = a;
       haveBest = true;
       curIsBest = true;
     }
-    return haveBest && best.cost <= accept2 && best.stationary;
+    return haveBest && best.lengths <= accept2 && best.stationary;
   };
 
+  // The prior holds only the warm start's directions; the other seeds search without it.
   bool done = false;
-  if (!o.cold_start && startOk) done = consider(start);
-  if (!done) done = consider(model.home());
+  if (!o.cold_start && startOk) done = consider(start, o.prior_weight);
+  if (!done) done = consider(model.home(), 0.0);
   if (!done) {
     const Pose lo = model.workspaceMin(), hi = model.workspaceMax();
-    done = consider(Pose(0.5 * (lo + hi)));
+    done = consider(Pose(0.5 * (lo + hi)), 0.0);
     // Corners of the box at its quarter points, then the centre of each face.
     const int corners = 1 << m;
     Pose seed(m);
     for (int c = 0; c < corners && !done; ++c) {
       for (int k = 0; k < m; ++k) seed[k] = lo[k] + ((c >> k) & 1 ? 0.75 : 0.25) * (hi[k] - lo[k]);
-      done = consider(seed);
+      done = consider(seed, 0.0);
     }
   }
   if (!haveBest) {
@@ -179,7 +192,7 @@ void forwardKinematics(const RobotModel& model, const CableVector& lengths,
     return;
   }
   res.pose = canonicalPose(model.motion(), best.x);
-  res.residual = std::sqrt(best.cost / n);
+  res.residual = std::sqrt(best.lengths / n);
   // Recompute the kinematics at the chosen pose where the scratch holds a later attempt (or the
   // canonical form moved an angle).
   if ((!curIsBest || res.pose != best.x) &&
@@ -187,12 +200,13 @@ void forwardKinematics(const RobotModel& model, const CableVector& lengths,
     res.status = ForwardStatus::Failed;
     return;
   }
-  res.condition = conditionOf(*cur);
-  if (best.cost > accept2 && !best.stationary) {
+  res.condition =
+      o.estimate_condition ? conditionOf(*cur) : std::numeric_limits<double>::quiet_NaN();
+  if (best.lengths > accept2 && !best.stationary) {
     res.status = ForwardStatus::MaxIterations;
-  } else if (res.condition < o.singular_ratio) {
+  } else if (o.estimate_condition && res.condition < o.singular_ratio) {
     res.status = ForwardStatus::Singular;
-  } else if (best.cost > accept2) {
+  } else if (best.lengths > accept2) {
     res.status = ForwardStatus::Failed;  // stationary but the lengths are not reproduced
   } else {
     res.status = ForwardStatus::Converged;

@@ -149,12 +149,17 @@ bool SimulatedBackend::injected(FaultKind kind) const noexcept {
 void SimulatedBackend::repair(FaultKind kind) {
   active_ &= ~(1u << static_cast<int>(kind));
   if (kind == FaultKind::CableBroken) {
-    // Restrung: the cut cable mended and every cable re-tensioned on its drum to tensions that
-    // hold the end-effector at rest where it is, each at least the calibration's hold tension (a
-    // cut leaves the others slack); the encoders' zeros are lost with it, as calibration expects
-    // after a restore.
+    // Restrung: the technician puts the end-effector back at home (on a robot without brakes it
+    // has sagged and tilted on the remaining cables while the drives were off), mends the cut
+    // cable and re-tensions every cable on its drum to tensions that hold it at rest there, each
+    // at least the calibration's hold tension; the encoders' zeros are lost with it, as
+    // calibration expects after a restore.
     SimulatorState st = sim_.state();
-    const SimulatorOutputs& o = sim_.outputs();
+    st.pose = model_.home();
+    st.twist.setZero();
+    KinematicsData k(model_);
+    if (inverseKinematics(model_, st.pose, st.block, k, kLengthsOnly) != KinematicsStatus::Ok)
+      return;  // cannot happen for a valid robot: its home is inside the workspace
     const DeviceLimits& L = dev_.limits;
     CableVector lo = L.f_min, f;
     for (int i = 0; i < model_.numCables(); ++i)
@@ -167,7 +172,7 @@ void SimulatedBackend::repair(FaultKind kind) {
       sim_.setCableBroken(i, false);
       Winch w = model_.cable(i).winch;
       w.drum_radius = sim_.drumRadius(i);
-      const double l0 = cableRestLength(model_.cable(i), o.length[i], f[i]);
+      const double l0 = cableRestLength(model_.cable(i), k.length[i], f[i]);
       st.motor_angle[i] = motorAngle(w, l0, sim_.restLength(i, 0.0));
       st.motor_speed[i] = 0.0;
     }

@@ -106,30 +106,15 @@ Session::Session(const RobotModel& model, const DriveMap& drives, DriveBackend& 
   // The command before the first update: torque mode, zeros, brakes released, no block set-points.
   cmd_.value.setZero(n);
   cmd_.block.resize(0);
+  limited_.setZero(n);
   reference_.setZero(model.dof());
 }
 
 bool Session::limit() noexcept {
   if (opt_.limits == TensionLimitMode::None || cmd_.inhibit) return false;
-  const int n = model_.numCables();
-  if (cmd_.value.size() != n) return false;
-  const DcMotor& dc = controller_.spec().dc_motor;
-  bool changed = false;
-  for (int i = 0; i < n; ++i) {
-    const double speed = in_.motor_speed.size() == n ? in_.motor_speed[i] : 0.0;
-    double tau = cmd_.value[i];
-    if (cmd_.mode == DriveMode::Voltage)  // the steady torque of the duty at the measured speed
-      tau = dc.gear_efficiency * dc.torque_constant *
-            (cmd_.value[i] * (dc.supply_voltage - dc.bridge_drop) + dc.back_emf_constant * speed) /
-            dc.resistance;
-    const double f = drives_.tension(i, tau);
-    const double c = std::clamp(f, f_min_[i], f_max_[i]);
-    if (c == f) continue;
-    const double t = drives_.torque(i, c);
-    cmd_.value[i] = cmd_.mode == DriveMode::Voltage ? dutyForTorque(dc, t, speed) : t;
-    changed = true;
-  }
-  return changed;
+  if (cmd_.value.size() != model_.numCables()) return false;
+  return limitTensions(drives_, controller_.spec().dc_motor, f_min_, f_max_, in_.motor_speed, cmd_,
+                       limited_);
 }
 
 namespace {

@@ -142,4 +142,12 @@ std::unique_ptr<Controller> makeController(const RobotModel& model, const DriveM
 /// into one cycle when cycle_time > 0.
 double goalTime(const ControllerGoal& g, double now) noexcept;
 
+/// Keeps a drive command within the tension limits: the tension each value asks for (torque mode:
+/// G tau / r; voltage mode: that of the duty's steady torque at motor speed `speed`, size 0: at
+/// rest) is clamped into [f_min, f_max] and only values outside are rewritten. `sent` receives the
+/// tensions the command now asks for. Returns whether a value changed. Real-time.
+bool limitTensions(const DriveMap& drives, const DcMotor& dc, const CableVector& f_min,
+                   const CableVector& f_max, const CableVector& speed, DriveCommand& cmd,
+                   CableVector& sent) noexcept;
+
 }  // namespace cablekit

@@ -31,9 +31,6 @@ struct MonitorInput {
   CableVector following_error;
   BlockVector block_following_error;  ///< Block axes: reading - set-point (m or rad).
   bool late = false;                  ///< The loop woke past its deadline (wall-clock runs).
-  /// Time constant of the low-pass on the tension estimates (s; the device's
-  /// faults.tension_filter): torque ripple, the currents of DC motors; 0: none.
-  double tension_filter = 0.0;
   /// Bit k: limit switch k is on for a known reason and being left (homing off a dead point).
   std::uint32_t limits_leaving = 0;
 };

@@ -117,6 +117,8 @@ class Runtime {
   /// The pose estimate of the last cycle and whether it converged.
   const Pose& estimate() const noexcept { return x_; }
   bool poseOk() const noexcept { return pose_ok_; }
+  /// The forward kinematics of the last estimate (residual, iterations, condition).
+  const ForwardResult& estimateResult() const noexcept { return estimator_.result(); }
   /// The controller of tasks.
   const Controller& controller() const noexcept { return *ctl_; }
   /// The exercise task running, -1 outside one; tasks in the exercise.
@@ -178,12 +180,20 @@ class Runtime {
   static constexpr double kSpeedFilter = 0.01;         // s
   static constexpr double kLeaveTravel = 0.02;         // m: leaving a dead point's limit switch
   bool needs_homing_ = false;
-  // Calibration progress.
-  int phase_ = 0;
+  // Calibration progress: the step within the homing or autotuning state.
+  enum class Phase : std::uint8_t {
+    Begin,            // homing: coarse search down to the switch; autotuning: the first pose
+    FineSearch,       // homing: fine search off the switch's upper edge
+    ToCalibration,    // homing: to the block coordinate of the first calibration step
+    UpFromDeadPoint,  // homing: from the lower dead point up to the switch
+    Driving,          // autotuning: the PID drives the end-effector home
+  };
+  Phase phase_ = Phase::Begin;
   double phase_t0_ = 0.0;
   bool released_ = false;
   int frames_ = 0;
   CableVector offset_sum_;
+  Vec3 home_sum_ = Vec3::Zero();  // autotuning: the frames' distances from home, summed
   // Tasks.
   const Trajectory* exercise_ = nullptr;
   std::array<Pose, 64> targets_{};

@@ -57,6 +57,9 @@ struct BlockServo {
 /// law, d = (R tau / (eta k_t) - k_e q_dot) / (V_s - drop), clamped to [-1, 1]. Lets a torque
 /// controller drive DriveMode::Voltage (docs/dynamics.md, "DC gear-motors"). Real-time.
 double dutyForTorque(const DcMotor& m, double tau, double q_dot) noexcept;
+/// Steady motor torque (N m) of PWM duty d at motor speed q_dot: eta k_t (d (V_s - drop) +
+/// k_e q_dot) / R, the armature law dutyForTorque inverts (before its clamp). Real-time.
+double torqueForDuty(const DcMotor& m, double d, double q_dot) noexcept;
 
 /// Settings of a Simulator; the same for every cable. Defaults are the ones listed here. The motor
 /// limits (torque, speed, brake) and the block axes' limits come from the robot (Winch, Block).

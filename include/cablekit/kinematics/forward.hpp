@@ -25,10 +25,17 @@ struct ForwardOptions {
   int max_iterations = 60;            ///< LM iterations per start.
   double residual_tolerance = 1e-13;  ///< Stop when the RMS length residual (m) is below this.
   double step_tolerance = 1e-15;      ///< Stop when the step norm falls below this (relative).
-  double initial_damping = 1e-6;      ///< Initial LM damping relative to diag(J^T J).
-  double singular_ratio = 1e-6;       ///< sigma_min / sigma_max below which the result is Singular.
-  double accept_residual = 1e-7;      ///< RMS residual (m) above which a start is deemed failed.
-  bool cold_start = false;  ///< Ignore the initial pose; try the home pose and a seed grid.
+  /// Weight w of a prior at the warm start: minimises |l(x) - l|^2 + w^2 |x - x_start|^2, so a
+  /// direction the lengths barely see (singular value below ~w, CUBE^2's yaw at home) stays where
+  /// it was instead of drifting for iterations; m of cable per pose unit; 0: none.
+  double prior_weight = 0.0;
+  double initial_damping = 1e-6;  ///< Initial LM damping relative to diag(J^T J).
+  double singular_ratio = 1e-6;   ///< sigma_min / sigma_max below which the result is Singular.
+  /// Estimate ForwardResult::condition (a Cholesky factor and its condition estimate); false:
+  /// left NaN and the result never Singular (a real-time loop that accepts both).
+  bool estimate_condition = true;
+  double accept_residual = 1e-7;  ///< RMS residual (m) above which a start is deemed failed.
+  bool cold_start = false;        ///< Ignore the initial pose; try the home pose and a seed grid.
   /// Returns an empty string when valid, otherwise what is wrong.
   std::string validate() const;
 };

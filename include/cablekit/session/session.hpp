@@ -127,6 +127,7 @@ class Session {
   ControllerStatus status_ = ControllerStatus::Ok;
   SessionCounters counters_;
   CableVector f_min_, f_max_;
+  CableVector limited_;  // the tensions the limited command asks for
   Pose reference_;
   long planned_ = 0;
   double period_ = 0.0, time_ = 0.0;
