@@ -5,8 +5,11 @@
 #include <benchmark/benchmark.h>
 
 #include <chrono>
+#include <cmath>
 #include <memory>
+#include <numbers>
 #include <string>
+#include <vector>
 
 #include "cablekit/device/runtime.hpp"
 #include "cablekit/device/simulated_person.hpp"
@@ -122,5 +125,93 @@ BENCHMARK(BM_RuntimeCycle_Cube2Joint)
     ->UseManualTime()
     ->Iterations(20000)
     ->Unit(benchmark::kMicrosecond);
+
+// The pose estimate alone on what CUBE^2's encoders read in its frontal circle (recorded through
+// the runtime, untimed): plain Levenberg-Marquardt with the runtime's tolerances (the baseline)
+// and with the prior at the last estimate the runtime uses (ForwardOptions::prior_weight); the
+// ratio of the two is the prior's gain, measured in one run.
+struct Cube2Lengths {
+  std::vector<CableVector> lengths;
+  Pose start;
+  double quantum = 0.0, prior = 0.0;
+};
+
+const Cube2Lengths& cube2Lengths() {
+  static const Cube2Lengths rec = [] {
+    Cube2Lengths c;
+    const RobotModel m = loadRobot("cube2");
+    const RuntimeOptions ro = runtimeDefaults(m);
+    SimulatedBackendOptions so = simulatedDeviceOptions(m, ro);
+    CableVector f;
+    restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+    SimulatedBackend sim(m, so, m.home(), f);
+    Runtime rt(m, sim, ro);
+    SimulatedPerson person(m);
+    const Trajectory ex = loadTrajectory("cube2_frontal_circle");
+    const DriveMap d(m);
+    auto step = [&] {
+      rt.cycle();
+      sim.advance();
+      person.observe(rt.state(), rt.released(), sim);
+      RuntimeEvent e;
+      while (rt.nextEvent(e)) {
+      }
+    };
+    step();
+    send(rt, DeviceEvent::Enable);
+    for (int k = 0; k < 60000 && rt.state() != DeviceState::WaitingForCommands; ++k) step();
+    HostCommand h;
+    h.event = DeviceEvent::StartTask;
+    h.exercise = &ex;
+    rt.command(h);
+    step();
+    c.start = sim.trueState()->pose;
+    const Winch& w = d.winch(0);
+    const double count = 2 * std::numbers::pi / w.counts_per_turn;
+    for (int k = 0; k < 5000; ++k) {
+      step();
+      CableVector l(m.numCables());  // the true motor angles as the encoders count them
+      for (int i = 0; i < m.numCables(); ++i)
+        l[i] = d.restLength(i, std::round(sim.trueState()->motor_angle[i] / count) * count);
+      c.lengths.push_back(l);
+    }
+    c.quantum = 2 * std::numbers::pi * w.drum_radius / (w.gear_ratio * w.counts_per_turn);
+    c.prior = c.quantum / std::sqrt(12.0) / (m.device().limits.max_speed * so.period);
+    return c;
+  }();
+  return rec;
+}
+
+void poseEstimateCube2(benchmark::State& state, bool prior) {
+  const RobotModel m = loadRobot("cube2");
+  const Cube2Lengths& c = cube2Lengths();
+  ForwardOptions o;
+  o.residual_tolerance = 0.5 * c.quantum;
+  o.step_tolerance = prior ? 0.01 * c.quantum : 1e-10;
+  o.accept_residual = m.device().faults.fk_residual;
+  o.estimate_condition = !prior;
+  o.prior_weight = prior ? c.prior : 0.0;
+  ForwardWorkspace ws(m);
+  ForwardResult res;
+  Pose x = c.start;
+  size_t k = 0;
+  long iterations = 0, samples = 0;
+  for (auto _ : state) {
+    if (k == c.lengths.size()) k = 0, x = c.start;
+    forwardKinematics(m, c.lengths[k++], x, o, ws, res);
+    x = res.pose;
+    iterations += res.iterations;
+    ++samples;
+  }
+  state.counters["fk_iterations"] = samples ? static_cast<double>(iterations) / samples : 0.0;
+}
+void BM_PoseEstimateCube2_Plain(benchmark::State& s) {
+  poseEstimateCube2(s, false);
+}
+void BM_PoseEstimateCube2_Prior(benchmark::State& s) {
+  poseEstimateCube2(s, true);
+}
+BENCHMARK(BM_PoseEstimateCube2_Plain)->Iterations(5000)->Unit(benchmark::kMicrosecond);
+BENCHMARK(BM_PoseEstimateCube2_Prior)->Iterations(5000)->Unit(benchmark::kMicrosecond);
 
 }  // namespace
