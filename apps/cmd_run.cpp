@@ -415,7 +415,7 @@ int cmdRun(const RunArgs& a) {
     rt.cycle(timing);
     backend.advance();
     rows.push_back(rt.row());
-    person.observe(rt.state(), rt.released(), backend);
+    person.observe(rt, backend);
   };
 
   // Steps in simulated time.

@@ -43,7 +43,7 @@ void runtimeCycle(benchmark::State& state, const char* robot, const char* exerci
     for (long k = 0; k < std::lround(s / so.period); ++k) {
       rt.cycle();
       sim.advance();
-      person.observe(rt.state(), rt.released(), sim);
+      person.observe(rt, sim);
       RuntimeEvent e;
       while (rt.nextEvent(e))
         if (e.kind == RuntimeEvent::Kind::Fault) fault = toString(e.fault.kind);
@@ -152,7 +152,7 @@ const Cube2Lengths& cube2Lengths() {
     auto step = [&] {
       rt.cycle();
       sim.advance();
-      person.observe(rt.state(), rt.released(), sim);
+      person.observe(rt, sim);
       RuntimeEvent e;
       while (rt.nextEvent(e)) {
       }

@@ -50,7 +50,7 @@ struct RuntimeRig {
       runtime->cycle();
       backend->advance();
       rows.push_back(runtime->row());
-      person->observe(runtime->state(), runtime->released(), *backend);
+      person->observe(*runtime, *backend);
       RuntimeEvent e;
       while (runtime->nextEvent(e)) events.push_back(e);
     }

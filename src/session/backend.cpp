@@ -336,6 +336,8 @@ void SimulatedBackend::handWrench(const SimulatorState& s, Wrench& w) noexcept {
       w[i] = k * (target - s.pose[i]) - d * s.twist[i];
     }
   }
+  if (!holding_ && grip_damping_ > 0)
+    for (int i = 0; i < nt; ++i) w[i] -= grip_damping_ * s.twist[i];
   if (s.time < push_until_) w[0] += opt_.push_force;
   if (injected(FaultKind::WorkspaceExit)) {  // a slow pull out of the box, at most 20 N
     Vec3 e = Vec3::Zero();

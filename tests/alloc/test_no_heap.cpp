@@ -419,7 +419,7 @@ void runtimeWithoutHeap(const char* robot) {
     for (long k = 0; k < n; ++k) {
       rt.cycle();
       sim.advance();
-      person.observe(rt.state(), rt.released(), sim);
+      person.observe(rt, sim);
       while (rt.nextEvent(e)) ++events;
     }
   };

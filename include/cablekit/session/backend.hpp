@@ -98,6 +98,9 @@ class SimulatedBackend final : public DriveBackend {
   void holdAt(const Pose& x, double move_time) noexcept;
   /// The person lets go. Real-time.
   void release() noexcept;
+  /// The patient's hand rests on the handle and is carried by the device: no target, only the
+  /// arm's damping (N s/m, on the translations); 0 lets go of it. Real-time.
+  void grip(double damping) noexcept { grip_damping_ = damping; }
   /// Presses or releases the emergency button.
   void pressEmergencyButton(bool pressed) noexcept { button_ = pressed; }
   /// The simulator (its outputs: true tensions).
@@ -130,6 +133,7 @@ class SimulatedBackend final : public DriveBackend {
   std::normal_distribution<double> noise_;
   // Person.
   bool holding_ = false;
+  double grip_damping_ = 0.0;
   Pose hand_from_, hand_to_;
   double hand_t0_ = 0.0, hand_move_ = 1.0;
   double push_until_ = -1.0;
