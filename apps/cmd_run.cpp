@@ -214,8 +214,11 @@ FaultInjection parseInjection(const std::string& text, const RobotModel& model) 
         f.cable = std::stoi(which, &used) - 1;
         if (used != which.size()) throw std::invalid_argument(which);
       } catch (const std::exception&) {
-        throw Error(fmt::format("--inject {}: '{}' is neither a cable name nor a 1-based number",
-                                text, which));
+        std::string names;
+        for (int i = 0; i < model.numCables(); ++i) names += (i ? ", " : "") + model.cable(i).name;
+        throw Error(fmt::format(
+            "--inject {}: '{}' is neither a cable name nor a 1-based number (cables: {})", text,
+            which, names));
       }
     }
   }
