@@ -53,6 +53,15 @@ bool contains(const std::vector<std::string>& v, const std::string& s) {
   return std::find(v.begin(), v.end(), s) != v.end();
 }
 
+/// A script of these lines in a temporary file (its name carries the process id).
+fs::path writeScript(const std::string& name, const std::vector<std::string>& lines) {
+  const fs::path p = fs::temp_directory_path() /
+                     ("cablekit_cli_run_" + name + "_" + std::to_string(getpid()) + ".jsonl");
+  std::ofstream f(p);
+  for (const std::string& l : lines) f << l << "\n";
+  return p;
+}
+
 }  // namespace
 
 TEST(CliRun, Sophia3TherapyFromSwitchingOnToTheEndOfTherapy) {
@@ -75,21 +84,11 @@ TEST(CliRun, Sophia3TherapyFromSwitchingOnToTheEndOfTherapy) {
 
 TEST(CliRun, Cube2AutotunesFromAnUnknownStartAndRunsAnExercise) {
   // The shipped session runs all four exercises (75 s simulated); one keeps the test short.
-  const fs::path script =
-      fs::temp_directory_path() / ("cablekit_cli_run_cube2_" + std::to_string(getpid()) + ".jsonl");
-  {
-    std::ofstream f(script);
-    f << R"({"cmd":"enable"})"
-      << "\n"
-      << R"({"cmd":"wait","until":"waiting_for_commands","timeout":40})"
-      << "\n"
-      << R"({"cmd":"exercise","name":"cube2_elbow_flexion"})"
-      << "\n"
-      << R"({"cmd":"wait","until":"exercise_done","timeout":60})"
-      << "\n"
-      << R"({"cmd":"end_therapy"})"
-      << "\n";
-  }
+  const fs::path script = writeScript(
+      "cube2",
+      {R"({"cmd":"enable"})", R"({"cmd":"wait","until":"waiting_for_commands","timeout":40})",
+       R"({"cmd":"exercise","name":"cube2_elbow_flexion"})",
+       R"({"cmd":"wait","until":"exercise_done","timeout":60})", R"({"cmd":"end_therapy"})"});
   const auto lines =
       jsonLines("run cube2 --script " + script.string() + " --start 20,-15,10,0,0,0");
   fs::remove(script);
@@ -162,15 +161,7 @@ TEST(CliRun, OutWritesTheRecordOfEveryCycle) {
 }
 
 TEST(CliRun, BadInputIsNamedAndExitsWithTwo) {
-  const fs::path script =
-      fs::temp_directory_path() / ("cablekit_cli_run_bad_" + std::to_string(getpid()) + ".jsonl");
-  {
-    std::ofstream f(script);
-    f << R"({"cmd":"enable"})"
-      << "\n"
-      << R"({"cmd":"fly"})"
-      << "\n";
-  }
+  const fs::path script = writeScript("bad", {R"({"cmd":"enable"})", R"({"cmd":"fly"})"});
   CliRun r = run("run sophia3 --script " + script.string());
   fs::remove(script);
   EXPECT_EQ(r.status, 2) << r.out;
