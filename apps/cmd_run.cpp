@@ -407,9 +407,11 @@ int cmdRun(const RunArgs& a) {
   };
 
   SimulatedPerson person(model);
-  std::vector<RuntimeRow> rows;
   const long maxCycles = std::lround(a.max_time / period);
-  rows.reserve(static_cast<size_t>(std::min(maxCycles, 2000000L)));
+  // --out: the record of every cycle, preallocated for --max-time (the run stops there).
+  SessionRecord record = runtimeRecord(model, a.out.empty() ? 0 : maxCycles + 16);
+  RuntimeRow last;  // the last cycle's row, for the summary
+  bool cycled = false;
   bool timedOut = false;
   std::string timeoutText;
   auto runCycle = [&](bool late) {
@@ -417,7 +419,9 @@ int cmdRun(const RunArgs& a) {
     timing.late = late;
     rt.cycle(timing);
     backend.advance();
-    rows.push_back(rt.row());
+    last = rt.row();
+    cycled = true;
+    if (!a.out.empty()) appendRuntimeRow(last, record);
     person.observe(rt, backend);
   };
 
@@ -568,22 +572,7 @@ int cmdRun(const RunArgs& a) {
     const std::string path = a.out + ".csv";
     std::ofstream f(path);
     if (!f) throw Error("--out: cannot write " + path);
-    const auto names = poseCoordinateNames(model.motion());
-    f << "t,state";
-    for (const auto& c : names) f << ",est_" << c;
-    for (const auto& c : names) f << ",true_" << c;
-    for (int i = 0; i < model.numCables(); ++i) f << ",cmd_" << model.cable(i).name;
-    for (int i = 0; i < model.numCables(); ++i) f << ",meas_" << model.cable(i).name;
-    f << ",inhibited,task\n";
-    for (const RuntimeRow& r : rows) {
-      f << fmt::format("{:.6f},{}", r.time, toString(r.state));
-      for (int i = 0; i < model.dof(); ++i) f << fmt::format(",{:.9g}", r.estimate[i]);
-      for (int i = 0; i < model.dof(); ++i)
-        f << fmt::format(",{:.9g}", r.truth.size() == model.dof() ? r.truth[i] : 0.0);
-      for (int i = 0; i < model.numCables(); ++i) f << fmt::format(",{:.6g}", r.commanded[i]);
-      for (int i = 0; i < model.numCables(); ++i) f << fmt::format(",{:.6g}", r.measured[i]);
-      f << "," << (r.inhibited ? 1 : 0) << "," << r.task + 1 << "\n";
-    }
+    record.writeCsv(f);
     if (!f) throw Error("--out: writing " + path + " failed");
   }
 
@@ -602,8 +591,8 @@ int cmdRun(const RunArgs& a) {
   const bool missed = std::any_of(faults.begin(), faults.end(),
                                   [](const json& j) { return j["detected_cycle"].is_null(); });
   double estErr = 0.0;
-  if (!rows.empty() && rows.back().truth.size() == model.dof() && rt.calibrated())
-    estErr = (rows.back().estimate.head(nt) - rows.back().truth.head(nt)).norm();
+  if (cycled && last.truth.size() == model.dof() && rt.calibrated())
+    estErr = (last.estimate.head(nt) - last.truth.head(nt)).norm();
   json jit = {{"cycles", jitter.cycles},
               {"p50", jitter.p50},
               {"p99", jitter.p99},
@@ -621,7 +610,7 @@ int cmdRun(const RunArgs& a) {
     printLine({{"summary",
                 {{"state", toString(rt.state())},
                  {"cycles", rt.cycles()},
-                 {"simulated_time", rows.empty() ? 0.0 : rows.back().time},
+                 {"simulated_time", cycled ? last.time : 0.0},
                  {"calibrated", rt.calibrated()},
                  {"estimate_error", estErr},
                  {"faults", faults},
@@ -634,7 +623,7 @@ int cmdRun(const RunArgs& a) {
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
-               rt.cycles(), rows.empty() ? 0.0 : rows.back().time, toString(rt.state()),
+               rt.cycles(), cycled ? last.time : 0.0, toString(rt.state()),
                toString(rt.controller().spec().type));
     if (rt.calibrated()) fmt::print("pose estimate vs truth at the end: {:.4f} mm\n", estErr * 1e3);
     fmt::print(

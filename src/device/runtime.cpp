@@ -78,6 +78,47 @@ PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drive
 
 }  // namespace
 
+SessionRecord runtimeRecord(const RobotModel& model, long rows) {
+  std::vector<std::string> est, sim, cmd, meas;
+  for (const std::string& c : poseCoordinateNames(model.motion()))
+    est.push_back("est_" + c), sim.push_back("sim_" + c);
+  for (int i = 0; i < model.numCables(); ++i)
+    cmd.push_back("tension_cmd_" + model.cable(i).name),
+        meas.push_back("tension_" + model.cable(i).name);
+  SessionRecord r;
+  r.addChannel("t", {"t"});
+  r.addChannel("state", {"state"});
+  r.addChannel("estimated", est);
+  r.addChannel("simulated", sim);
+  r.addChannel("tension_commanded", cmd);
+  r.addChannel("tension", meas);
+  r.addChannel("inhibited", {"inhibited"});
+  r.addChannel("task", {"task"});
+  r.reserve(rows);
+  return r;
+}
+
+bool appendRuntimeRow(const RuntimeRow& row, SessionRecord& record) noexcept {
+  double* out = record.appendRow();
+  if (!out) return false;
+  const auto& ch = record.channels();  // in runtimeRecord's order
+  auto put = [&](size_t c, const auto& v) {
+    if (c >= ch.size()) return;
+    const int m = std::min(ch[c].width(), static_cast<int>(v.size()));
+    for (int i = 0; i < m; ++i) out[ch[c].offset + i] = v[i];
+  };
+  if (ch.size() < 8) return true;
+  out[ch[0].offset] = row.time;
+  out[ch[1].offset] = static_cast<double>(static_cast<int>(row.state));
+  put(2, row.estimate);
+  put(3, row.truth);
+  put(4, row.commanded);
+  put(5, row.measured);
+  out[ch[6].offset] = row.inhibited ? 1.0 : 0.0;
+  out[ch[7].offset] = static_cast<double>(row.task + 1);
+  return true;
+}
+
 std::vector<Pose> exerciseTargets(const Trajectory& t) {
   std::vector<Pose> v(static_cast<size_t>(std::max(0, t.size())));
   v.resize(static_cast<size_t>(restPoints(t, v.data(), static_cast<int>(v.size()))));

@@ -17,6 +17,7 @@
 #include "cablekit/device/fault_monitor.hpp"
 #include "cablekit/device/state_machine.hpp"
 #include "cablekit/session/backend.hpp"
+#include "cablekit/session/record.hpp"
 #include "cablekit/session/spsc_queue.hpp"
 
 namespace cablekit {
@@ -217,5 +218,13 @@ SimulatedBackendOptions simulatedDeviceOptions(const RobotModel& model, const Ru
 /// The rest points of an exercise after its start (where it holds still): the targets of its
 /// reaching tasks (polygon_sophia3: the vertices, then home).
 std::vector<Pose> exerciseTargets(const Trajectory& t);
+
+/// A session record with the runtime's channels, room for `rows` rows (offline): t; state (the
+/// DeviceState's number, docs/run.md); estimated (est_<c>); simulated (sim_<c>, the truth; zeros
+/// on hardware); tension_commanded (tension_cmd_<cable>, sent after the limits); tension
+/// (tension_<cable>, read back from the drives' torques); inhibited (1/0); task (1-based, 0: none).
+SessionRecord runtimeRecord(const RobotModel& model, long rows);
+/// Appends a runtime row to a record made by runtimeRecord; false when it is full. Real-time.
+bool appendRuntimeRow(const RuntimeRow& row, SessionRecord& record) noexcept;
 
 }  // namespace cablekit
