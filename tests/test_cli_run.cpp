@@ -175,3 +175,29 @@ TEST(CliRun, BadInputIsNamedAndExitsWithTwo) {
   EXPECT_EQ(r.status, 2) << r.out;
   EXPECT_NE(r.out.find("unknown fault 'bogus'"), std::string::npos) << r.out;
 }
+
+// The restore path through the command: a cable cut in CUBE^2's exercise, repaired (restrung with
+// the end-effector back at home), reset, start, autotuned again; only the injected fault is seen.
+TEST(CliRun, Cube2CutCableIsRestoredByAutotuningAgain) {
+  const fs::path script = writeScript(
+      "cut",
+      {R"({"cmd":"enable"})", R"({"cmd":"wait","until":"waiting_for_commands","timeout":40})",
+       R"({"cmd":"exercise","name":"cube2_frontal_circle"})",
+       R"({"cmd":"wait","until":"emergency","timeout":60})", R"({"cmd":"wait","s":0.5})",
+       R"({"cmd":"repair"})", R"({"cmd":"reset"})", R"({"cmd":"start"})",
+       R"({"cmd":"wait","until":"waiting_for_commands","timeout":40})"});
+  const auto lines = jsonLines("run cube2 --script " + script.string() +
+                               " --start 20,-15,10,0,0,0 --inject cable_broken@6:c1");
+  fs::remove(script);
+  ASSERT_FALSE(lines.empty());
+  const json& s = lines.back()["summary"];
+  EXPECT_EQ(s["state"], "waiting_for_commands");
+  EXPECT_TRUE(s["ok"].get<bool>());  // the injected fault detected, no other
+  ASSERT_EQ(s["faults"].size(), 1u);
+  EXPECT_FALSE(s["faults"][0]["detected_cycle"].is_null());
+  EXPECT_LT(s["estimate_error"].get<double>(), 5e-4);
+  const auto path = states(lines);
+  ASSERT_GE(path.size(), 2u);
+  EXPECT_EQ(path[path.size() - 2], "autotuning");
+  EXPECT_EQ(path.back(), "waiting_for_commands");
+}

@@ -147,6 +147,7 @@ bool SimulatedBackend::injected(FaultKind kind) const noexcept {
 }
 
 void SimulatedBackend::repair(FaultKind kind) {
+  if (!injected(kind)) return;  // nothing of that kind to repair
   active_ &= ~(1u << static_cast<int>(kind));
   if (kind == FaultKind::CableBroken) {
     // Restrung: the technician puts the end-effector back at home (on a robot without brakes it
@@ -177,6 +178,7 @@ void SimulatedBackend::repair(FaultKind kind) {
       st.motor_speed[i] = 0.0;
     }
     sim_.setState(st);
+    sensors_.reset();  // the drums were turned by hand: no speed from the jump in the counts
   }
   if (kind == FaultKind::OverSpeed) push_until_ = -1.0;
   if (kind == FaultKind::EmergencyButton) button_ = false;
