@@ -28,19 +28,24 @@ void send(Runtime& rt, DeviceEvent e, const Pose& target = {}) {
   rt.command(c);
 }
 
-void runtimeCycle(benchmark::State& state, const char* robot, const char* exercise) {
-  const RobotModel m = loadRobot(robot);
-  const RuntimeOptions ro = runtimeDefaults(m);
-  SimulatedBackendOptions so = simulatedDeviceOptions(m, ro);
-  CableVector f;
-  restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
-  SimulatedBackend sim(m, so, m.home(), f);
-  Runtime rt(m, sim, ro);
-  SimulatedPerson person(m);
-  const Trajectory ex = loadTrajectory(exercise);
-  std::string fault = "none";
-  auto run = [&](double s) {
-    for (long k = 0; k < std::lround(s / so.period); ++k) {
+/// A robot's simulated device with its runtime and person, calibrated (table point, autotuning or
+/// known home) and ready for commands; cycles untimed.
+struct DeviceRig {
+  explicit DeviceRig(const char* robot)
+      : m(loadRobot(robot)),
+        ro(runtimeDefaults(m)),
+        so(simulatedDeviceOptions(m, ro)),
+        sim(m, so, m.home(), restAtHome(m)),
+        rt(m, sim, ro),
+        person(m) {}
+  static CableVector restAtHome(const RobotModel& m) {
+    CableVector f;
+    restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+    return f;
+  }
+  /// Runs s seconds of cycles (at least one), noting the last fault.
+  void run(double s) {
+    for (long k = 0; k < std::max(1L, std::lround(s / so.period)); ++k) {
       rt.cycle();
       sim.advance();
       person.observe(rt, sim);
@@ -48,28 +53,51 @@ void runtimeCycle(benchmark::State& state, const char* robot, const char* exerci
       while (rt.nextEvent(e))
         if (e.kind == RuntimeEvent::Kind::Fault) fault = toString(e.fault.kind);
     }
-  };
-  run(0.01);
-  send(rt, DeviceEvent::Enable);
-  for (int k = 0; k < 60000 && rt.state() != DeviceState::WaitingForCalibrationOk &&
-                  rt.state() != DeviceState::WaitingForCommands;
-       ++k)
-    run(so.period);
-  if (rt.state() == DeviceState::WaitingForCalibrationOk) {
-    run(3.0);
-    send(rt, DeviceEvent::CalibrationOk);
-    run(0.5);
-    send(rt, DeviceEvent::Released);
-    for (int k = 0; k < 10000 && rt.state() != DeviceState::WaitingForCommands; ++k) run(so.period);
   }
-  auto startExercise = [&] {
+  /// From switching on to waiting for commands, by the device's calibration.
+  void calibrate() {
+    run(0.01);
+    send(rt, DeviceEvent::Enable);
+    for (int k = 0; k < 60000 && rt.state() != DeviceState::WaitingForCalibrationOk &&
+                    rt.state() != DeviceState::WaitingForCommands;
+         ++k)
+      run(so.period);
+    if (rt.state() == DeviceState::WaitingForCalibrationOk) {
+      run(3.0);
+      send(rt, DeviceEvent::CalibrationOk);
+      run(0.5);
+      send(rt, DeviceEvent::Released);
+      for (int k = 0; k < 10000 && rt.state() != DeviceState::WaitingForCommands; ++k)
+        run(so.period);
+    }
+  }
+  /// Starts a whole exercise.
+  void startExercise(const Trajectory& ex) {
     HostCommand c;
     c.event = DeviceEvent::StartTask;
     c.exercise = &ex;
     rt.command(c);
-  };
-  startExercise();
-  run(so.period);
+  }
+  const RobotModel m;
+  const RuntimeOptions ro;
+  const SimulatedBackendOptions so;
+  SimulatedBackend sim;
+  Runtime rt;
+  SimulatedPerson person;
+  std::string fault = "none";
+};
+
+void runtimeCycle(benchmark::State& state, const char* robot, const char* exercise) {
+  DeviceRig r(robot);
+  const Trajectory ex = loadTrajectory(exercise);
+  r.calibrate();
+  const RobotModel& m = r.m;
+  const SimulatedBackendOptions& so = r.so;
+  SimulatedBackend& sim = r.sim;
+  Runtime& rt = r.rt;
+  std::string& fault = r.fault;
+  r.startExercise(ex);
+  r.run(so.period);
   if (rt.state() != DeviceState::TrajectoryControl) {
     state.SkipWithError((std::string("the runtime did not start the exercise: ") +
                          toString(rt.state()) + ", fault " + fault)
@@ -97,7 +125,7 @@ void runtimeCycle(benchmark::State& state, const char* robot, const char* exerci
     const DeviceState st = rt.state();
     controlled += st == DeviceState::TrajectoryControl || st == DeviceState::TaskCompleted;
     // The exercise again once its last task is done (its tasks follow one another).
-    if (st == DeviceState::TaskCompleted && rt.task() + 1 >= rt.tasks()) startExercise();
+    if (st == DeviceState::TaskCompleted && rt.task() + 1 >= rt.tasks()) r.startExercise(ex);
     ++cycles;
   }
   // Fractions of the timed cycles spent in the exercise (1: no fault stopped it) and with the
@@ -139,44 +167,26 @@ struct Cube2Lengths {
 const Cube2Lengths& cube2Lengths() {
   static const Cube2Lengths rec = [] {
     Cube2Lengths c;
-    const RobotModel m = loadRobot("cube2");
-    const RuntimeOptions ro = runtimeDefaults(m);
-    SimulatedBackendOptions so = simulatedDeviceOptions(m, ro);
-    CableVector f;
-    restTensions(m, m.home(), m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
-    SimulatedBackend sim(m, so, m.home(), f);
-    Runtime rt(m, sim, ro);
-    SimulatedPerson person(m);
+    DeviceRig r("cube2");
     const Trajectory ex = loadTrajectory("cube2_frontal_circle");
+    r.calibrate();
+    r.startExercise(ex);
+    r.run(r.so.period);
+    const RobotModel& m = r.m;
+    const SimulatedBackend& sim = r.sim;
     const DriveMap d(m);
-    auto step = [&] {
-      rt.cycle();
-      sim.advance();
-      person.observe(rt, sim);
-      RuntimeEvent e;
-      while (rt.nextEvent(e)) {
-      }
-    };
-    step();
-    send(rt, DeviceEvent::Enable);
-    for (int k = 0; k < 60000 && rt.state() != DeviceState::WaitingForCommands; ++k) step();
-    HostCommand h;
-    h.event = DeviceEvent::StartTask;
-    h.exercise = &ex;
-    rt.command(h);
-    step();
     c.start = sim.trueState()->pose;
     const Winch& w = d.winch(0);
     const double count = 2 * std::numbers::pi / w.counts_per_turn;
     for (int k = 0; k < 5000; ++k) {
-      step();
+      r.run(r.so.period);
       CableVector l(m.numCables());  // the true motor angles as the encoders count them
       for (int i = 0; i < m.numCables(); ++i)
         l[i] = d.restLength(i, std::round(sim.trueState()->motor_angle[i] / count) * count);
       c.lengths.push_back(l);
     }
-    c.quantum = 2 * std::numbers::pi * w.drum_radius / (w.gear_ratio * w.counts_per_turn);
-    c.prior = c.quantum / std::sqrt(12.0) / (m.device().limits.max_speed * so.period);
+    c.quantum = d.restLengthRate(0, d.motorAngleFromCounts(0, 1));  // one count of cable
+    c.prior = c.quantum / std::sqrt(12.0) / (m.device().limits.max_speed * r.so.period);
     return c;
   }();
   return rec;

@@ -53,12 +53,8 @@ PoseEstimatorOptions estimatorOptions(const DeviceSpec& d, const DriveMap& drive
   o.forward.estimate_condition = false;  // a converged estimate is used, singular or not
   // The encoders' resolution in cable length: the coarsest count (thesis 5.6.2: l = r q / G).
   double quantum = 0.0;
-  for (int i = 0; i < drives.size(); ++i) {
-    const Winch& w = drives.winch(i);
-    if (w.counts_per_turn > 0)
-      quantum = std::max(quantum,
-                         2 * std::numbers::pi * w.drum_radius / (w.gear_ratio * w.counts_per_turn));
-  }
+  for (int i = 0; i < drives.size(); ++i)  // one count's cable (0 without counts)
+    quantum = std::max(quantum, drives.restLengthRate(i, drives.motorAngleFromCounts(i, 1)));
   if (quantum > 0) {
     // Solved to half a count (the counts cannot tell closer poses apart; a redundant robot's
     // residual never falls below their rounding), steps of a hundredth of a count left out.
@@ -99,21 +95,20 @@ SessionRecord runtimeRecord(const RobotModel& model, long rows) {
 }
 
 bool appendRuntimeRow(const RuntimeRow& row, SessionRecord& record) noexcept {
+  const auto& ch = record.channels();  // in runtimeRecord's order
+  if (ch.size() != 8) return false;    // not a record runtimeRecord made
   double* out = record.appendRow();
   if (!out) return false;
-  const auto& ch = record.channels();  // in runtimeRecord's order
-  auto put = [&](size_t c, const auto& v) {
-    if (c >= ch.size()) return;
-    const int m = std::min(ch[c].width(), static_cast<int>(v.size()));
-    for (int i = 0; i < m; ++i) out[ch[c].offset + i] = v[i];
+  auto put = [&](const RecordChannel& c, const auto& v) {
+    for (int i = 0; i < std::min(c.width(), static_cast<int>(v.size())); ++i)
+      out[c.offset + i] = v[i];
   };
-  if (ch.size() < 8) return true;
   out[ch[0].offset] = row.time;
   out[ch[1].offset] = static_cast<double>(static_cast<int>(row.state));
-  put(2, row.estimate);
-  put(3, row.truth);
-  put(4, row.commanded);
-  put(5, row.measured);
+  put(ch[2], row.estimate);
+  put(ch[3], row.truth);
+  put(ch[4], row.commanded);
+  put(ch[5], row.measured);
   out[ch[6].offset] = row.inhibited ? 1.0 : 0.0;
   out[ch[7].offset] = static_cast<double>(row.task + 1);
   return true;
