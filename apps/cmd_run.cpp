@@ -605,7 +605,10 @@ int cmdRun(const RunArgs& a) {
   } else {
     jit["mode"] = "simulated time (--realtime for wall-clock timing)";
   }
-  const bool ok = !timedOut && !unexpected && !missed;
+  // A run that ends in emergency did not end well, even where the stop was the expected answer
+  // to an injected fault ("injected_detected" says whether every injection was seen).
+  const bool stopped = rt.state() == DeviceState::Emergency;
+  const bool ok = !timedOut && !unexpected && !missed && !stopped;
   if (a.json) {
     printLine({{"summary",
                 {{"state", toString(rt.state())},
@@ -620,6 +623,8 @@ int cmdRun(const RunArgs& a) {
                  {"braked_cycles", rt.brakedCycles()},
                  {"dropped_events", rt.droppedEvents()},
                  {"jitter", jit},
+                 {"injected_detected", !missed},
+                 {"ended_in_emergency", stopped},
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
@@ -641,6 +646,7 @@ int cmdRun(const RunArgs& a) {
                  jitter.p50 * 1e6, jitter.p99 * 1e6, jitter.max * 1e6, jitter.overruns,
                  rtSetup.message.empty() ? "" : " (" + rtSetup.message + ")");
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
+    if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
     if (!a.out.empty()) fmt::print("wrote {}.csv\n", a.out);
   }
   if (timedOut && a.json) std::cerr << "cablekit: " << timeoutText << "\n";

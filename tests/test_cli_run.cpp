@@ -117,11 +117,16 @@ TEST(CliRun, EnnaiemFigureEightTherapy) {
 }
 
 TEST(CliRun, AnInjectedFaultIsDetectedAndStopsTheDeviceWithItsBrakes) {
+  // Detected and stopped as it must be, yet the therapy did not end: not ok, exit status 1.
   const auto lines = jsonLines("run sophia3 --script " + kTherapies +
-                               "sophia3_polygon.jsonl --inject cable_slack@30:upper_left");
+                                   "sophia3_polygon.jsonl --inject cable_slack@30:upper_left",
+                               1);
   ASSERT_FALSE(lines.empty());
   const json& s = lines.back()["summary"];
   EXPECT_EQ(s["state"], "emergency");
+  EXPECT_FALSE(s["ok"].get<bool>());
+  EXPECT_TRUE(s["ended_in_emergency"].get<bool>());
+  EXPECT_TRUE(s["injected_detected"].get<bool>());
   EXPECT_TRUE(s["brakes_engaged"].get<bool>());
   ASSERT_EQ(s["faults"].size(), 1u);
   const json& f = s["faults"][0];
