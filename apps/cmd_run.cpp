@@ -459,19 +459,9 @@ int cmdRun(const RunArgs& a) {
       }
       exercises.push_back(loadTrajectory(s.exercise));
       const ExerciseCheck chk = checkExercise(model, exercises.back());
-      if (!chk.ok()) {
-        std::string why;
-        if (chk.outside_workspace > 0)
-          why = fmt::format("leaves the workspace box at t = {:.3f} s ({})", chk.first_outside_time,
-                            chk.first_outside_coordinate);
-        else if (chk.ik_failures > 0)
-          why = fmt::format("has no inverse kinematics at t = {:.3f} s", chk.first_ik_failure_time);
-        else
-          why = fmt::format("needs tensions outside [f_min, f_max] at t = {:.3f} s",
-                            chk.first_tension_failure_time);
+      if (!chk.ok())
         throw Error(fmt::format("{}:{}: exercise {} cannot run on robot {}: it {}", scriptName,
-                                s.line, s.exercise, model.name(), why));
-      }
+                                s.line, s.exercise, model.name(), chk.failure()));
       h.exercise = &exercises.back();
     }
     if (!rt.command(h)) throw Error("the runtime's command queue is full");

@@ -31,6 +31,7 @@
 #include "cablekit/session/measures.hpp"
 #include "cablekit/session/runner_backend.hpp"
 #include "cablekit/session/session.hpp"
+#include "cablekit/statics/exercise_check.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
 #include "cablekit_json/results.hpp"
@@ -198,6 +199,59 @@ std::vector<std::string> poseLines(const RobotModel& model, const std::vector<Po
   return lines;
 }
 
+/// What went wrong, in words with the time of its first occurrence.
+std::string findingText(const RobotModel& model, const RunFinding& f) {
+  const auto names = poseCoordinateNames(model.motion());
+  const std::string from =
+      fmt::format("from t = {:.3f} s, {} of the control cycles", f.first_time, f.rows);
+  switch (f.kind) {
+    case RunFindingKind::NonFinite:
+      return "the simulated state is not finite " + from;
+    case RunFindingKind::PositionDiverged:
+      return fmt::format("diverged: position error above the --max-error bound {}, up to {} mm",
+                         from, num(f.worst * 1e3, 4));
+    case RunFindingKind::OrientationDiverged:
+      return fmt::format(
+          "diverged: orientation error above the --max-angle-error bound {}, up to {} deg", from,
+          num(f.worst / kDeg, 4));
+    case RunFindingKind::OutsideWorkspace:
+      return fmt::format(
+          "left the workspace box ({} first) {}, by up to {} {}",
+          names[static_cast<size_t>(f.index)], from,
+          num(f.worst * (f.index < translationDof(model.motion()) ? 1e3 : 1 / kDeg), 4),
+          f.index < translationDof(model.motion()) ? "mm" : "deg");
+    case RunFindingKind::SlackCable:
+      return fmt::format("slack cable (tension 0 N; {} first) {}, {} ms at the longest",
+                         model.cable(f.index).name, from, num(f.longest * 1e3, 3));
+    case RunFindingKind::AboveMaxTension:
+      return fmt::format("tension above f_max ({} first) {}, up to {} N", model.cable(f.index).name,
+                         from, num(f.worst, 4));
+  }
+  return "unknown";
+}
+
+json verdictJson(const RobotModel& model, const RunVerdict& v) {
+  const auto names = poseCoordinateNames(model.motion());
+  auto list = [&](const std::vector<RunFinding>& fs) {
+    json out = json::array();
+    for (const RunFinding& f : fs) {
+      // The record's t is a sum of periods: to the microsecond, not 17 digits of its rounding.
+      json j = {{"kind", toString(f.kind)},
+                {"first_time", std::round(f.first_time * 1e6) / 1e6},
+                {"cycles", f.rows},
+                {"longest", std::round(f.longest * 1e6) / 1e6},
+                {"worst", f.worst}};
+      if (f.kind == RunFindingKind::SlackCable || f.kind == RunFindingKind::AboveMaxTension)
+        j["cable"] = model.cable(f.index).name;
+      if (f.kind == RunFindingKind::OutsideWorkspace)
+        j["coordinate"] = names[static_cast<size_t>(f.index)];
+      out.push_back(j);
+    }
+    return out;
+  };
+  return {{"ok", v.ok()}, {"findings", list(v.findings)}, {"notes", list(v.notes)}};
+}
+
 int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   const RobotModel model = simulatedRobot(a);
   const std::string exName = a.exercise.empty() ? defaultExercise(a.controller) : a.exercise;
@@ -213,6 +267,18 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   if (traj.motion() != model.motion())
     throw Error(fmt::format("--exercise {}: a {} trajectory, but robot {} moves as {}", exName,
                             fileName(traj.motion()), model.name(), fileName(model.motion())));
+  if (!std::isnan(a.max_error_mm) && !(std::isfinite(a.max_error_mm) && a.max_error_mm > 0))
+    throw Error(fmt::format("--max-error {}: must be > 0 (mm)", a.max_error_mm));
+  if (!(std::isfinite(a.max_angle_error) && a.max_angle_error > 0))
+    throw Error(fmt::format("--max-angle-error {}: must be > 0 (deg)", a.max_angle_error));
+  if (!a.no_check) {  // at once, not after a run of faults (docs/simulate.md "Verdicts")
+    const ExerciseCheck chk = checkExercise(model, traj);
+    if (!chk.ok())
+      throw Error(
+          fmt::format("--exercise {}: robot {} cannot follow it: it {} (--no-check runs it "
+                      "anyway)",
+                      exName, model.name(), chk.failure()));
+  }
   if (!(std::isfinite(a.physics_rate) && a.physics_rate > 0))
     throw Error(fmt::format("--physics-rate {}: must be > 0 (Hz)", a.physics_rate));
   if (!(std::isfinite(a.control_rate) && a.control_rate > 0 && a.control_rate <= a.physics_rate))
@@ -352,7 +418,17 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
     for (const auto& f : ctl->plots(a.out, plot.t, plot.simulated, plot.extra)) files.push_back(f);
   }
-  const bool ok = status == SimulatorStatus::Ok && ctlOk;
+  RunLimits limits;
+  const int ntr = translationDof(model.motion());
+  limits.max_position_error =
+      !std::isnan(a.max_error_mm) ? a.max_error_mm * 1e-3
+      : ctl->tracksReference()
+          ? 0.05
+          : (model.workspaceMax().head(ntr) - model.workspaceMin().head(ntr)).norm();
+  limits.max_orientation_error = a.max_angle_error * kDeg;
+  limits.f_max = ctl->tensionLimits();
+  const RunVerdict verdict = judgeRun(model, rec, limits);
+  const bool ok = status == SimulatorStatus::Ok && ctlOk && verdict.ok();
 
   if (a.robot.json) {
     json j = {{"robot", model.name()},
@@ -371,6 +447,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
               {"real_time_factor", rtf},
               {"status", toString(status)},
               {"ok", ok},
+              {"verdict", verdictJson(model, verdict)},
               {"physics_steps", physicsSteps},
               {"control_cycles", controlCycles},
               {"tracking", toJson(te)},
@@ -417,6 +494,12 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
                num(blockAngle.max_angle / kDeg, 4));
   for (const auto& l : rep.lines) fmt::print("{}\n", l);
   for (const auto& f : files) fmt::print("wrote {}\n", f);
+  for (const RunFinding& f : verdict.notes) fmt::print("note: {}\n", findingText(model, f));
+  for (const RunFinding& f : verdict.findings) fmt::print("FAILED: {}\n", findingText(model, f));
+  if (status != SimulatorStatus::Ok)
+    fmt::print("FAILED: the simulator stopped ({})\n", toString(status));
+  if (!ctlOk) fmt::print("FAILED: the controller reported faults (above)\n");
+  fmt::print("verdict: {}\n", ok ? "ok" : "FAILED");
   return ok ? 0 : 1;
 }
 
@@ -450,6 +533,14 @@ void addSimulateCommands(CLI::App& app, int& rc) {
                 "cable damping time (s; default 0.04 where the physics step allows it)");
   c->add_option("--friction", a->friction, "viscous winch friction (N m s/rad; default 1e-4)");
   c->add_option("--out", a->out, "write STEM.csv and STEM_{path,errors,tensions,...}.{png,svg}");
+  c->add_flag("--no-check", a->no_check,
+              "run an exercise the robot cannot follow (outside the box, no IK or tensions)");
+  c->add_option("--max-error", a->max_error_mm,
+                "verdict: a position error above it means the run diverged (mm; default 50, for "
+                "tunnel and wall the workspace box's diagonal)");
+  c->add_option("--max-angle-error", a->max_angle_error,
+                "verdict: an orientation error above it means the run diverged (deg)")
+      ->capture_default_str();
   // Hand.
   c->add_option("--hand", a->hand,
                 "patient's hand: none, spring, push, hold, follow (default: follow for wall, "

@@ -40,6 +40,11 @@ struct SimulateArgs {
   /// (N m s/rad); unset: plantOptions() (40 ms capped by the stiffest mode, 1e-4).
   double cable_damping = kUnset, friction = kUnset;
   std::string out;
+  bool no_check = false;  ///< Run an exercise the robot cannot follow (docs/simulate.md).
+  /// Verdict: position error beyond it means divergence (mm); unset: 50 mm, or the workspace box's
+  /// diagonal for controllers that leave the hand free (tunnel, wall).
+  double max_error_mm = kUnset;
+  double max_angle_error = 30.0;  ///< Verdict: orientation error beyond it (deg).
   // Hand.
   std::string hand;  ///< Empty: follow for wall, none otherwise.
   double hand_start = 1.0, hand_end = 2.0, hand_force = 5.0;
@@ -126,6 +131,12 @@ class SimController {
     (void)stem, (void)t, (void)simulated, (void)extra;
     return {};
   }
+  /// False for controllers that leave the hand free about the reference (tunnel, wall): their
+  /// position error does not measure divergence.
+  virtual bool tracksReference() const { return true; }
+  /// The highest tensions the controller works to (N per cable; the verdict's f_max); empty: the
+  /// cables' f_max.
+  virtual CableVector tensionLimits() const { return {}; }
   /// Simulated time when --duration is 0, for `repeat` cycles of an exercise of duration T.
   virtual double defaultDuration(double T, int repeat) const { return T * repeat; }
   /// True when the controller schedules the ISO 9283 poses itself (events()); otherwise they are

@@ -104,10 +104,12 @@ class JointSim final : public SimController {
   void observe(const Simulator&, double t, Pose& reference) noexcept override {
     s_.exercise.evaluate(t, now_, obs_hint_);
     reference = now_.pose;
+    if (ctl_.command().at_floor > 0) ++floor_cycles_;
   }
   void report(Report& r, bool& ok) const override {
     const SimulateArgs& a = s_.args;
     const ControllerCounters& c = ctl_.counters();
+    r.json["tension_floor_cycles"] = floor_cycles_;
     r.json["feed_forward"] = a.feed_forward;
     r.json["bandwidth"] = a.bandwidth;
     r.json.update(toJson(ctl_.spec(), c));
@@ -123,9 +125,9 @@ class JointSim final : public SimController {
           num(ctl_.peakDuty(), 3)));
     }
     blockReport(s_, c, r);
-    r.lines.push_back(fmt::format("saturated control cycles {}; controller faults {}{}",
-                                  c.saturated, c.faults,
-                                  c.faults > 0 ? fmt::format(" (first: {})", c.first_fault) : ""));
+    r.lines.push_back(fmt::format(
+        "saturated control cycles {}; at the tension floor {}; controller faults {}{}", c.saturated,
+        floor_cycles_, c.faults, c.faults > 0 ? fmt::format(" (first: {})", c.first_fault) : ""));
     ok = c.faults == 0;
   }
 
@@ -152,6 +154,7 @@ class JointSim final : public SimController {
   JointController ctl_;
   TrajectoryState now_;
   int obs_hint_ = 0;
+  long floor_cycles_ = 0;  ///< Cycles with a motor raised to its tension floor.
 };
 
 // ---------------------------------------------------------------------------------------------
@@ -227,6 +230,7 @@ class ForceSim : public SimController {
     const Wrench& A = sim.outputs().cable_wrench;
     return {A[0] - g[0], A[1] - g[1]};
   }
+  CableVector tensionLimits() const override { return base().distribution().fMax(); }
   void forceReport(Report& r, bool& ok) const {
     const ForceController& fc = base().distribution();
     const ForceControlOptions& o = fc.options();
@@ -332,6 +336,7 @@ double wallStiffness(const SimulateArgs& a, double fallback) {
 
 class TunnelSim final : public ForceSim {
  public:
+  bool tracksReference() const override { return false; }
   explicit TunnelSim(const SimSetup& s) : ForceSim(s), ctl_(s.model, s.drives, spec(s)) {
     const SimulateArgs& a = s.args;
     if (!a.start_mm.empty()) start_ = readPoint(a.start_mm, "--start"), has_start_ = true;
@@ -520,6 +525,7 @@ WallExperiment wallExperiment(const SimulateArgs& a) {
 
 class WallSim final : public ForceSim {
  public:
+  bool tracksReference() const override { return false; }
   explicit WallSim(const SimSetup& s)
       : ForceSim(s),
         ex_(wallExperiment(s.args)),

@@ -277,16 +277,19 @@ namespace {
 TEST(CliSimulate, Cube2JointControlThroughVoltageDrives) {
   // CUBE^2's DC gear-motors behind an L298N-like bridge (2 V drop, 2 A, 8-bit PWM), the duty from
   // the torque command at the measured speed: the exercise is tracked about as with ideal torque
-  // drives, and the bridges do not saturate. The end-effector bound 0.43 mm borrows the library
-  // test's cable-length bound (Cube2Drive.*: twice lag + PWM step + encoder count) as a loose one
-  // (measured 0.24 mm); the RMS is held to twice the torque drives' plus 0.05 mm.
+  // drives, and the bridges do not saturate. Both hold the lower cables at their tension floor
+  // (docs/simulate.md "joint"), which the bridge's duty renders less exactly than a torque drive:
+  // measured max 0.73 mm against 0.46 mm (RMS 0.25 against 0.21 mm), so the bounds are twice the
+  // torque drives' plus 0.1 mm (max) and plus 0.05 mm (RMS).
   const std::string cmd = "simulate cube2 --exercise cube2_shoulder_flexion --duration 6 --json";
   const auto t = runJson(cmd);
   const auto v = runJson(cmd + " --drive voltage");
   EXPECT_EQ(v["drive"], "voltage");
   EXPECT_LT(v["peak_duty"].get<double>(), 1.0);
   EXPECT_GT(v["peak_duty"].get<double>(), 0.05);
-  EXPECT_LT(v["tracking"]["position"]["max_absolute"].get<double>(), 0.43e-3);
+  EXPECT_LT(v["tracking"]["position"]["max_absolute"].get<double>(),
+            2 * t["tracking"]["position"]["max_absolute"].get<double>() + 0.1e-3);
+  EXPECT_TRUE(v["verdict"]["ok"].get<bool>()) << v["verdict"].dump();
   EXPECT_LT(v["tracking"]["position"]["rms"].get<double>(),
             2 * t["tracking"]["position"]["rms"].get<double>() + 0.05e-3);
   auto r = run("simulate sophia3 --controller force --exercise polygon_sophia3 --drive voltage");

@@ -230,6 +230,10 @@ JointControlOptions JointController::options(const RobotModel& model, const Driv
     if (s.drive == DriveMode::Voltage)  // the torque of the current limit
       g.output_limit = std::min(g.output_limit, s.dc_motor.gear_efficiency *
                                                     s.dc_motor.torque_constant * s.current_limit);
+    // The tension floor: never less torque than f_min's, so a cable the PID would pay out slack
+    // stays taut (stiff cables and whole encoder counts leave it slack otherwise: CUBE^2).
+    if (const double f_min = model.cable(i).f_min; f_min > 0)
+      g.output_floor = std::min(drives.torque(i, f_min), 0.5 * g.output_limit);
     jo.motor_gains.push_back(g);
   }
   return jo;

@@ -27,6 +27,8 @@ std::string PidGains::validate() const {
   if (!(std::isfinite(kd) && kd >= 0)) e << "kd must be finite and >= 0; ";
   if (!(nonNegative(integral_limit))) e << "integral_limit must be >= 0 (N m, may be infinite); ";
   if (!(output_limit > 0)) e << "output_limit must be > 0 (N m, may be infinite); ";
+  if (!(output_floor < output_limit))
+    e << "output_floor must be below output_limit (N m, may be -infinite); ";
   if (!(std::isfinite(derivative_filter_time) && derivative_filter_time >= 0))
     e << "derivative_filter_time must be finite and >= 0 (s); ";
   std::string s = e.str();
@@ -47,14 +49,17 @@ double Pid::update(double e, double e_rate, double ff, double dt, bool& saturate
     integral = std::clamp(integral, -lim, lim);
   }
   const double pd = ff + g_.kp * e + g_.kd * rate_;
+  const double lo = std::max(-g_.output_limit, g_.output_floor), hi = g_.output_limit;
   double u = pd + g_.ki * integral;
   saturated = std::abs(u) > g_.output_limit;
-  if (saturated && g_.ki * e * u > 0) {  // conditional integration: do not wind up further
+  // Conditional integration: no further wind-up against a bound (u grows with e).
+  if (g_.ki > 0 && ((u > hi && e > 0) || (u < lo && e < 0))) {
     integral = integral_;
     u = pd + g_.ki * integral;
   }
   integral_ = integral;
-  return std::clamp(u, -g_.output_limit, g_.output_limit);
+  at_floor_ = u < lo && lo == g_.output_floor;
+  return std::clamp(u, lo, hi);
 }
 
 const char* toString(JointControlStatus s) {
@@ -152,7 +157,15 @@ JointControlStatus JointPositionController::setPoints(const TrajectoryState& ref
            inverseDynamics(model_, kin_, xi, a, tiltedGravity(model_, tilt), Wrench::Zero(d),
                            w) == DynamicsStatus::Ok;  // Ennaiem (5)
     }
-    if (ok) nearestTensions(kin_.A, w, f_min_, f_max_, f_ref_, opt_.tension, td_);
+    if (ok) {
+      nearestTensions(kin_.A, w, f_min_, f_max_, f_ref_, opt_.tension, td_);
+      // A rank-deficient A (CUBE^2 near home) has dependent rows the exact solver cannot take:
+      // the wrench the cables can exert, on A's well-conditioned row space.
+      double dropped = 0.0;
+      if (!td_.ok())
+        rowSpaceNearestTensions(kin_.A, w, f_min_, f_max_, f_ref_, opt_.tension, 1e-6, td_,
+                                dropped);
+    }
     if (ok && td_.ok()) {
       out.f_ff = td_.f;
     } else {
@@ -192,11 +205,14 @@ JointControlStatus JointPositionController::cycle(const TrajectoryState& ref, co
   if (status == JointControlStatus::WrongSize || status == JointControlStatus::NonFinite)
     return status;
   bool anySaturated = false;
+  out.at_floor = 0;
   for (int i = 0; i < n; ++i) {
     bool sat = false;
-    out.torque[i] = pid_[static_cast<size_t>(i)].update(q[i] - out.q_ref[i], qd[i] - out.qd_ref[i],
-                                                        out.torque_ff[i], dt, sat);
+    Pid& pid = pid_[static_cast<size_t>(i)];
+    out.torque[i] =
+        pid.update(q[i] - out.q_ref[i], qd[i] - out.qd_ref[i], out.torque_ff[i], dt, sat);
     anySaturated = anySaturated || sat;
+    out.at_floor += pid.atFloor() ? 1 : 0;
   }
   if (status == JointControlStatus::Ok && anySaturated) status = JointControlStatus::Saturated;
   return status;

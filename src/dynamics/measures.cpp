@@ -55,6 +55,21 @@ ErrorStatistics errorStatistics(const Eigen::MatrixXd& e) {
   return s;
 }
 
+PoseError poseError(MotionPattern m, const Pose& xt, const Pose& xm) {
+  const int t = translationDof(m), r = dof(m) - t;
+  const int rot = m == MotionPattern::SpatialAxis ? 3 : r;  // 2R3T: the full rotation vector
+  PoseError e;
+  e.position = xt.head(t) - xm.head(t);
+  e.orientation.resize(rot);
+  if (m == MotionPattern::PlanarRigid) {
+    e.orientation[0] = std::remainder(xt[2] - xm[2], 2 * std::numbers::pi);
+  } else if (rot > 0) {
+    const Eigen::AngleAxisd aa(rotationMatrix(m, xt) * rotationMatrix(m, xm).transpose());
+    e.orientation = aa.angle() * aa.axis();
+  }
+  return e;
+}
+
 TrackingErrors trackingErrors(MotionPattern m, const std::vector<Pose>& desired,
                               const std::vector<Pose>& measured) {
   checkPoses(m, desired, "trackingErrors (desired)", 1);
@@ -63,19 +78,13 @@ TrackingErrors trackingErrors(MotionPattern m, const std::vector<Pose>& desired,
     throw Error("trackingErrors: " + std::to_string(desired.size()) + " desired but " +
                 std::to_string(measured.size()) + " measured poses; give one measured per desired");
   const int n = static_cast<int>(desired.size()), t = translationDof(m), r = dof(m) - t;
-  const int rot = m == MotionPattern::SpatialAxis ? 3 : r;  // 2R3T: the full rotation vector
+  const int rot = m == MotionPattern::SpatialAxis ? 3 : r;
   Eigen::MatrixXd ep(n, t), eo(n, rot);
   for (int j = 0; j < n; ++j) {
-    const Pose& xt = desired[static_cast<size_t>(j)];
-    const Pose& xm = measured[static_cast<size_t>(j)];
-    ep.row(j) = (xt.head(t) - xm.head(t)).transpose();
-    if (rot == 0) continue;
-    if (m == MotionPattern::PlanarRigid) {
-      eo(j, 0) = std::remainder(xt[2] - xm[2], 2 * std::numbers::pi);
-    } else {
-      const Eigen::AngleAxisd aa(rotationMatrix(m, xt) * rotationMatrix(m, xm).transpose());
-      eo.row(j) = (aa.angle() * aa.axis()).transpose();
-    }
+    const PoseError e =
+        poseError(m, desired[static_cast<size_t>(j)], measured[static_cast<size_t>(j)]);
+    ep.row(j) = e.position.transpose();
+    if (rot > 0) eo.row(j) = e.orientation.transpose();
   }
   TrackingErrors out;
   out.position = errorStatistics(ep);

@@ -2,6 +2,7 @@
 #include "cablekit/session/measures.hpp"
 
 #include <algorithm>
+#include <array>
 #include <cmath>
 #include <map>
 
@@ -134,6 +135,123 @@ BlockGuideAngle blockGuideAngle(const RobotModel& model, const SessionRecord& r,
     }
   }
   return out;
+}
+
+std::string RunLimits::validate(int n) const {
+  std::string e;
+  auto need = [&](bool ok, const char* what) {
+    if (!ok) e += std::string(e.empty() ? "" : "; ") + what;
+  };
+  need(max_position_error > 0, "max_position_error must be > 0");
+  need(max_orientation_error > 0, "max_orientation_error must be > 0");
+  need(std::isfinite(slack_tension) && slack_tension >= 0, "slack_tension must be finite and >= 0");
+  need(std::isnan(slack_time) || slack_time >= 0, "slack_time must be >= 0 (or NaN)");
+  need(std::isfinite(tension_margin) && tension_margin >= 0,
+       "tension_margin must be finite and >= 0");
+  need(f_max.size() == 0 || (f_max.size() == n && (f_max.array() > 0).all()),
+       "f_max needs one value > 0 per cable, or none");
+  need(std::isnan(workspace_margin) || workspace_margin >= 0,
+       "workspace_margin must be >= 0 (or NaN)");
+  need(std::isnan(workspace_margin_angle) || workspace_margin_angle >= 0,
+       "workspace_margin_angle must be >= 0 (or NaN)");
+  return e;
+}
+
+const char* toString(RunFindingKind k) {
+  switch (k) {
+    case RunFindingKind::NonFinite:
+      return "non_finite";
+    case RunFindingKind::PositionDiverged:
+      return "position_diverged";
+    case RunFindingKind::OrientationDiverged:
+      return "orientation_diverged";
+    case RunFindingKind::OutsideWorkspace:
+      return "outside_workspace";
+    case RunFindingKind::SlackCable:
+      return "slack_cable";
+    case RunFindingKind::AboveMaxTension:
+      return "above_max_tension";
+  }
+  return "unknown";
+}
+
+RunVerdict judgeRun(const RobotModel& model, const SessionRecord& r, const RunLimits& limits) {
+  const int d = model.dof(), n = model.numCables();
+  if (const std::string bad = limits.validate(n); !bad.empty()) throw Error("RunLimits: " + bad);
+  const RecordChannel &t = need(r, "t"), &ref = need(r, "reference"), &sim = need(r, "simulated"),
+                      &f = need(r, "tension");
+  const MotionPattern m = model.motion();
+  if (ref.width() != d || sim.width() != d || f.width() != n)
+    throw Error("judgeRun: the record's pose or tension channels do not fit robot " + model.name());
+  const FaultThresholds& dev = model.device().faults;
+  const double slack_time = std::isnan(limits.slack_time) ? dev.slack_time : limits.slack_time;
+  const double margin_t =
+      std::isnan(limits.workspace_margin) ? dev.workspace_margin : limits.workspace_margin;
+  const double margin_r = std::isnan(limits.workspace_margin_angle) ? dev.workspace_margin_angle
+                                                                    : limits.workspace_margin_angle;
+  CableVector f_max(n);
+  for (int i = 0; i < n; ++i)
+    f_max[i] = limits.f_max.size() ? limits.f_max[i] : model.cable(i).f_max;
+  const int nt = translationDof(m);
+  constexpr int kinds = static_cast<int>(RunFindingKind::AboveMaxTension) + 1;
+  std::array<RunFinding, kinds> found{};
+  std::array<long, kinds> run{}, last{};  // current stretch length, last row seen (-2: none)
+  last.fill(-2);
+  const double period = r.rows() > 1 ? r.at(1, t, 0) - r.at(0, t, 0) : 0.0;
+  // Counts row k for `kind`; the first row keeps index i, and `worst` the largest (or smallest)
+  // value v; `longest` the longest unbroken stretch of rows.
+  auto note = [&](RunFindingKind kind, long k, int i, double v, bool larger) {
+    const auto c = static_cast<size_t>(kind);
+    RunFinding& x = found[c];
+    run[c] = last[c] == k - 1 ? run[c] + 1 : 1;
+    last[c] = k;
+    x.longest = std::max(x.longest, static_cast<double>(run[c]) * period);
+    if (x.rows++ == 0) {
+      x.kind = kind, x.first_row = k, x.first_time = r.at(k, t, 0), x.index = i, x.worst = v;
+    } else if (larger ? v > x.worst : v < x.worst) {
+      x.worst = v;
+    }
+  };
+  const Pose &lo = model.workspaceMin(), &hi = model.workspaceMax();
+  for (long k = 0; k < r.rows(); ++k) {
+    const Pose xr = r.pose(k, ref), xs = r.pose(k, sim);
+    CableVector tension(n);
+    for (int i = 0; i < n; ++i) tension[i] = r.at(k, f, i);
+    if (!xs.allFinite() || !tension.allFinite()) {
+      note(RunFindingKind::NonFinite, k, -1, 0.0, true);
+      continue;
+    }
+    const PoseError e = poseError(m, xr, xs);
+    if (const double ep = e.position.norm(); ep > limits.max_position_error)
+      note(RunFindingKind::PositionDiverged, k, -1, ep, true);
+    if (const double eo = e.orientation.norm(); eo > limits.max_orientation_error)
+      note(RunFindingKind::OrientationDiverged, k, -1, eo, true);
+    int outside = -1;
+    double excess = 0.0;
+    for (int c = 0; c < d; ++c) {
+      const double x = std::max(lo[c] - xs[c], xs[c] - hi[c]);
+      if (x > (c < nt ? margin_t : margin_r) && x > excess) outside = c, excess = x;
+    }
+    if (outside >= 0) note(RunFindingKind::OutsideWorkspace, k, outside, excess, true);
+    int slack = -1, above = -1;
+    double above_ratio = 0.0;
+    for (int i = 0; i < n; ++i) {
+      if (slack < 0 && tension[i] <= limits.slack_tension) slack = i;
+      if (tension[i] > (1 + limits.tension_margin) * f_max[i] &&
+          tension[i] / f_max[i] > above_ratio)
+        above = i, above_ratio = tension[i] / f_max[i];
+    }
+    if (slack >= 0) note(RunFindingKind::SlackCable, k, slack, tension.minCoeff(), false);
+    if (above >= 0) note(RunFindingKind::AboveMaxTension, k, above, tension.maxCoeff(), true);
+  }
+  RunVerdict v;
+  for (const RunFinding& x : found) {
+    if (x.rows == 0) continue;
+    // Slack shorter than the device's slack rule allows is a note (a 1-2 ms snap), not a failure.
+    const bool brief = x.kind == RunFindingKind::SlackCable && x.longest < slack_time - 1e-12;
+    (brief ? v.notes : v.findings).push_back(x);
+  }
+  return v;
 }
 
 }  // namespace cablekit

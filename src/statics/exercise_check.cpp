@@ -20,6 +20,18 @@ std::string ExerciseCheckOptions::validate() const {
   return {};
 }
 
+std::string ExerciseCheck::failure() const {
+  if (outside_workspace > 0)
+    return fmt::format("leaves the workspace box at t = {:.3f} s ({})", first_outside_time,
+                       first_outside_coordinate);
+  if (ik_failures > 0)
+    return fmt::format("has no inverse kinematics at t = {:.3f} s", first_ik_failure_time);
+  if (tension_failures > 0)
+    return fmt::format("needs tensions outside [f_min, f_max] at t = {:.3f} s",
+                       first_tension_failure_time);
+  return {};
+}
+
 ExerciseCheck checkExercise(const RobotModel& model, const Trajectory& tr,
                             const ExerciseCheckOptions& o) {
   if (const std::string e = o.validate(); !e.empty()) throw Error("exercise check: " + e);
@@ -90,24 +102,12 @@ ExerciseCheck checkExercise(const RobotModel& model, const Trajectory& tr,
         w << F, Mo;
         break;
     }
-    minimumNormTensions(kd.A, -w, fmin, fmax, TensionOptions{}, tres);
-    if (!tres.ok()) {
-      // A rank-deficient A (CUBE^2 at zero orientation has rank 5) can make the solver miss a
-      // feasible point: solve on the row space of A when -w lies in it.
-      Eigen::JacobiSVD<StructureMatrix> svd(kd.A, Eigen::ComputeFullU);
-      const auto& sv = svd.singularValues();
-      int rank = 0;
-      while (rank < sv.size() && sv[rank] > 1e-9 * sv[0]) ++rank;
-      if (rank < d) {
-        const auto U = svd.matrixU();
-        const Wrench wr = -(U.leftCols(rank).transpose() * w);
-        const double off = (U.rightCols(d - rank).transpose() * w).norm();
-        if (off <= 1e-9 * std::max(1.0, w.norm())) {
-          const StructureMatrix Ar = U.leftCols(rank).transpose() * kd.A;
-          minimumNormTensions(Ar, wr, fmin, fmax, TensionOptions{}, tres);
-        }
-      }
-    }
+    // On the row space: a rank-deficient A (CUBE^2 at zero orientation has rank 5) has dependent
+    // rows; the wrench must lie in its range.
+    double dropped = 0.0;
+    rowSpaceNearestTensions(kd.A, -w, fmin, fmax, CableVector::Zero(n), TensionOptions{}, 1e-9,
+                            tres, dropped);
+    if (dropped > 1e-9 * std::max(1.0, w.norm())) tres.status = TensionStatus::Infeasible;
     if (!tres.ok()) {
       if (r.tension_failures == 0) r.first_tension_failure_time = t;
       ++r.tension_failures;

@@ -2,6 +2,7 @@
 
 #include <Eigen/Cholesky>
 #include <Eigen/LU>
+#include <Eigen/SVD>
 #include <algorithm>
 #include <array>
 #include <cmath>
@@ -435,6 +436,38 @@ void nearestTensions(const StructureMatrix& A, const Wrench& w, const CableVecto
                      const CableVector& f_max, const CableVector& f_ref,
                      const TensionOptions& options, MinimumNormResult& result) noexcept {
   dualActiveSet(A, w, f_min, f_max, f_ref, options, result);
+}
+
+void rowSpaceNearestTensions(const StructureMatrix& A, const Wrench& w, const CableVector& f_min,
+                             const CableVector& f_max, const CableVector& f_ref,
+                             const TensionOptions& options, double rank_tolerance,
+                             MinimumNormResult& result, double& dropped) noexcept {
+  dropped = 0.0;
+  const Eigen::Index m = A.rows();
+  if (m == 0 || A.cols() == 0 || w.size() != m || !A.allFinite() || !w.allFinite() ||
+      !(rank_tolerance >= 0))
+    return nearestTensions(A, w, f_min, f_max, f_ref, options, result);  // it reports the input
+  Eigen::JacobiSVD<StructureMatrix> svd(A, Eigen::ComputeFullU);
+  const auto& sv = svd.singularValues();
+  Eigen::Index rank = 0;
+  while (rank < sv.size() && sv[rank] > rank_tolerance * sv[0]) ++rank;
+  if (rank == m) return nearestTensions(A, w, f_min, f_max, f_ref, options, result);
+  const auto U = svd.matrixU();
+  double off = 0.0;
+  for (Eigen::Index j = rank; j < m; ++j) off += std::pow(U.col(j).dot(w), 2);
+  dropped = std::sqrt(off);
+  StructureMatrix Ar(rank, A.cols());
+  Wrench wr(rank);
+  for (Eigen::Index j = 0; j < rank; ++j) {
+    Ar.row(j) = U.col(j).transpose() * A;
+    wr[j] = U.col(j).dot(w);
+  }
+  nearestTensions(Ar, wr, f_min, f_max, f_ref, options, result);
+  Wrench y = Wrench::Zero(m);  // the multipliers back on the rows of A
+  for (Eigen::Index j = 0; j < rank && j < result.multipliers.size(); ++j)
+    y += result.multipliers[j] * U.col(j);
+  result.multipliers = y;
+  result.residual = residualNorm(A, result.f, w);
 }
 
 void crpmClosedFormTensions(const StructureMatrix& A, const Wrench& w, const CableVector& f_min,

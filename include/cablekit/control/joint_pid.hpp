@@ -26,6 +26,9 @@ struct PidGains {
   /// Largest |torque| after feed-forward (N m); the integrator stops when the output saturates
   /// in the direction of the error (conditional integration).
   double output_limit = std::numeric_limits<double>::infinity();
+  /// Lowest output (N m): the tension floor, the torque of f_min that keeps a cable taut when the
+  /// PID would pay it out slack; the integrator stops there as at the limit. -inf: none.
+  double output_floor = -std::numeric_limits<double>::infinity();
   /// Time constant of the first-order filter on the error rate (s); 0: unfiltered.
   double derivative_filter_time = 0.0;
   /// Empty when valid, otherwise what is wrong.
@@ -40,9 +43,12 @@ class Pid {
   explicit Pid(const PidGains& gains) : g_(gains) {}
   /// Clears integrator and filter.
   void reset() noexcept { integral_ = 0.0, rate_ = 0.0, primed_ = false; }
-  /// Output u = ff + kp e + ki int(e) + kd e' limited to +-output_limit; `saturated` tells if the
-  /// limit was hit. e' is the measured error rate (filtered when derivative_filter_time > 0).
+  /// Output u = ff + kp e + ki int(e) + kd e' limited to [max(-output_limit, output_floor),
+  /// output_limit]; `saturated` tells if +-output_limit was hit, atFloor() if the floor was. e' is
+  /// the measured error rate (filtered when derivative_filter_time > 0).
   double update(double e, double e_rate, double ff, double dt, bool& saturated) noexcept;
+  /// The last update was raised to output_floor.
+  bool atFloor() const noexcept { return at_floor_; }
   /// Integrator value int(e) dt (rad s).
   double integral() const noexcept { return integral_; }
   const PidGains& gains() const noexcept { return g_; }
@@ -50,7 +56,7 @@ class Pid {
  private:
   PidGains g_;
   double integral_ = 0.0, rate_ = 0.0;
-  bool primed_ = false;
+  bool primed_ = false, at_floor_ = false;
 };
 
 /// What the joint controller feeds forward.
@@ -94,6 +100,7 @@ struct JointCommand {
   CableVector torque_ff;  ///< r f_ff / G (N m).
   CableVector torque;     ///< Commanded torques (N m), positive winds in.
   CableVector length;     ///< Geometric cable lengths of the reference (m).
+  int at_floor = 0;       ///< Motors raised to their tension floor in the last cycle.
 };
 
 /// Joint-space position controller; one per thread. The model and drives must outlive it.

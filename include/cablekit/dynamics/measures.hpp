@@ -31,6 +31,13 @@ struct TrackingErrors {
   /// (3R3T, 2R3T); count 0 for point patterns.
   ErrorStatistics orientation;
 };
+/// Error of one measured pose against the desired one: position p_t - p_m (m, translation
+/// coordinates) and orientation (rad: the angle difference for 1R2T, the rotation vector of
+/// R_t R_m^T for 3R3T and 2R3T, empty for point patterns), as trackingErrors uses them.
+struct PoseError {
+  Eigen::VectorXd position, orientation;
+};
+PoseError poseError(MotionPattern m, const Pose& desired, const Pose& measured);
 /// Tracking errors between desired (true) and measured poses, sample by sample (same length).
 TrackingErrors trackingErrors(MotionPattern m, const std::vector<Pose>& desired,
                               const std::vector<Pose>& measured);

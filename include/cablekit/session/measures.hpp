@@ -5,6 +5,7 @@
 // extrema. Offline.
 #pragma once
 
+#include <limits>
 #include <string>
 #include <vector>
 
@@ -71,5 +72,56 @@ struct BlockGuideAngle {
 BlockGuideAngle blockGuideAngle(const RobotModel& model, const SessionRecord& r,
                                 const std::string& pose = "simulated",
                                 const std::string& blocks = "block");
+
+/// Bounds a simulated run is judged against (docs/simulate.md "Verdicts"). Slack and the
+/// workspace follow the device's fault rules (DeviceSpec faults: slack_time, workspace_margin).
+struct RunLimits {
+  double max_position_error = 0.05;  ///< m: a larger |p_ref - p_sim| means the run diverged.
+  double max_orientation_error = 0.5235987755982988;  ///< rad (30 deg): likewise for the angle.
+  double slack_tension = 1e-3;  ///< N: a true tension at or below it is a slack cable...
+  /// ... failing the run when it lasts this long (s); NaN: the device's slack_time (5 ms default).
+  double slack_time = std::numeric_limits<double>::quiet_NaN();
+  double tension_margin = 0.01;  ///< A true tension above (1 + this) f_max violates the limit.
+  CableVector f_max;  ///< The run's f_max per cable (N; the controller's); empty: the cables'.
+  /// How far outside the workspace box the pose may be (m, rad); NaN: the device's
+  /// workspace_margin and workspace_margin_angle (as the runtime's workspace-exit rule).
+  double workspace_margin = std::numeric_limits<double>::quiet_NaN();
+  double workspace_margin_angle = std::numeric_limits<double>::quiet_NaN();
+  /// Empty when valid for n cables, otherwise what is wrong (naming the field).
+  std::string validate(int n) const;
+};
+
+/// What can go wrong in a run, in the order a report lists them.
+enum class RunFindingKind {
+  NonFinite,            ///< A simulated pose or tension is not finite.
+  PositionDiverged,     ///< |p_ref - p_sim| > max_position_error.
+  OrientationDiverged,  ///< Orientation error > max_orientation_error.
+  OutsideWorkspace,     ///< The simulated pose left the workspace box.
+  SlackCable,           ///< A true tension <= slack_tension for slack_time or longer.
+  AboveMaxTension,      ///< A true tension > (1 + tension_margin) f_max.
+};
+/// Key of a kind in JSON and text (non_finite, position_diverged, ...).
+const char* toString(RunFindingKind k);
+
+/// One kind of failure over a record: where it first happened and how often.
+struct RunFinding {
+  RunFindingKind kind = RunFindingKind::NonFinite;
+  double first_time = 0.0;  ///< The record's t at the first offending row (s).
+  long first_row = 0;
+  long rows = 0;       ///< Rows where it holds.
+  int index = -1;      ///< At the first row: the cable (tensions) or pose coordinate (workspace).
+  double worst = 0;    ///< Largest error (m, rad), lowest or highest tension (N), farthest excess.
+  double longest = 0;  ///< Longest unbroken stretch of rows it held in (s).
+};
+/// The findings of a run; none: the run is sound.
+struct RunVerdict {
+  std::vector<RunFinding> findings;  ///< At most one per kind, in kind order.
+  /// Below the failing bounds but worth a word: slack shorter than slack_time.
+  std::vector<RunFinding> notes;
+  bool ok() const { return findings.empty(); }
+};
+/// Judges a simulated run from its record's `reference`, `simulated` and `tension` channels (the
+/// true tensions) against the limits and the robot's workspace box and f_max.
+RunVerdict judgeRun(const RobotModel& model, const SessionRecord& r, const RunLimits& limits = {});
 
 }  // namespace cablekit

@@ -34,6 +34,10 @@ struct ExerciseCheck {
   CableVector min_tension, max_tension;  ///< Minimum-norm static tensions (N), when checked.
   /// No failure of any kind.
   bool ok() const { return outside_workspace == 0 && ik_failures == 0 && tension_failures == 0; }
+  /// Empty when ok(), otherwise the first failure in words: "leaves the workspace box at t =
+  /// 1.250 s (x)", "has no inverse kinematics at t = ...", "needs tensions outside [f_min, f_max]
+  /// at t = ...".
+  std::string failure() const;
 };
 /// Checks the trajectory against the robot: motion pattern (throws when it differs), workspace
 /// box, inverse kinematics (blocks at home), and tensions balancing gravity (thesis (5.46)).

@@ -64,6 +64,17 @@ void nearestTensions(const StructureMatrix& A, const Wrench& w, const CableVecto
                      const CableVector& f_max, const CableVector& f_ref,
                      const TensionOptions& options, MinimumNormResult& result) noexcept;
 
+/// nearestTensions on the row space of A: the exact solvers need independent rows, and a robot
+/// whose A has rank r < m (CUBE^2 at zero orientation: rank 5) has dependent ones. The rows are
+/// reduced to U_r^T A with U_r the left singular vectors whose singular values exceed
+/// rank_tolerance sigma_max; the part of w outside their span cannot be exerted and is dropped,
+/// its norm returned in `dropped` (Ok means A f equals w less that part). Full rank:
+/// nearestTensions.
+void rowSpaceNearestTensions(const StructureMatrix& A, const Wrench& w, const CableVector& f_min,
+                             const CableVector& f_max, const CableVector& f_ref,
+                             const TensionOptions& options, double rank_tolerance,
+                             MinimumNormResult& result, double& dropped) noexcept;
+
 /// CRPM closed form, thesis (5.44)-(5.45), n = m + 1: f = f~_i + beta h with h the signed-minor
 /// null vector made positive and beta = max_t (f_min - f~_i(t)) / h(t), the smallest beta with
 /// f >= f_min (for f_min >= 0 also the minimum-norm one); Infeasible when then some f > f_max.
