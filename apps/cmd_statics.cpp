@@ -167,7 +167,7 @@ void addStaticsCommands(CLI::App& app, int& rc) {
   };
   auto a = std::make_shared<Args>();
   auto* tensions = app.add_subcommand("tensions", "cable tensions that exert a wrench at a pose");
-  addRobotArgs(tensions, *a);
+  addRobotArgs(tensions, *a, true, BlocksDefault::Tracking);
   tensions->add_option("--pose", a->pose, "pose (default: home)");
   tensions->add_option("--wrench", a->wrench,
                        "wrench the cables exert, in the pattern's wrench coordinates (default 0)");
@@ -177,7 +177,7 @@ void addStaticsCommands(CLI::App& app, int& rc) {
     rc = cmdTensions(a->robot, a->pose, a->blocks, a->wrench, a->method, a->mm_deg, a->json);
   });
   auto* indices = app.add_subcommand("indices", "performance indices at a pose");
-  addRobotArgs(indices, *a);
+  addRobotArgs(indices, *a, true, BlocksDefault::Tracking);
   indices->add_option("--pose", a->pose, "pose (default: home)");
   indices->callback(
       [a, &rc] { rc = cmdIndices(a->robot, a->pose, a->blocks, a->mm_deg, a->json); });

@@ -252,12 +252,16 @@ std::pair<CableVector, CableVector> tensionLimits(const RobotModel& r) {
 
 namespace cablekit::cli {
 
-void addRobotArgs(CLI::App* c, RobotArgs& a, bool common) {
+void addRobotArgs(CLI::App* c, RobotArgs& a, bool common, BlocksDefault blocks) {
   c->add_option("ROBOT", a.robot, "built-in robot name or path to a .yaml file")->required();
   if (!common) return;
   c->add_flag("--json", a.json, "print one JSON document (keys in docs/cli.md)");
   c->add_flag("--mm-deg", a.mm_deg, "read poses and lengths in mm and deg instead of m and rad");
-  c->add_option("--blocks", a.blocks, "moving-block coordinates, comma separated (default: home)");
+  c->add_option("--blocks", a.blocks,
+                blocks == BlocksDefault::Home
+                    ? "moving-block coordinates, comma separated (default: home)"
+                    : "moving-block coordinates, comma separated (default: where they track the "
+                      "end-effector, thesis 3.24)");
 }
 
 }  // namespace cablekit::cli

@@ -52,7 +52,12 @@ struct RobotArgs {
   bool mm_deg = false;  ///< --mm-deg.
   std::string blocks;   ///< --blocks.
 };
-/// Adds ROBOT (required) and, with `common`, --json, --mm-deg and --blocks.
-void addRobotArgs(CLI::App* c, RobotArgs& a, bool common = true);
+/// Where moving blocks are when --blocks is not given: home, or tracking the end-effector
+/// (trackingBlocks, thesis 3.24).
+enum class BlocksDefault { Home, Tracking };
+/// Adds ROBOT (required) and, with `common`, --json, --mm-deg and --blocks (its help naming the
+/// default).
+void addRobotArgs(CLI::App* c, RobotArgs& a, bool common = true,
+                  BlocksDefault blocks = BlocksDefault::Home);
 
 }  // namespace cablekit::cli

@@ -7,6 +7,8 @@
 #include <random>
 
 #include "cablekit/design/adaptive.hpp"
+#include "cablekit/indices/indices.hpp"
+#include "cablekit/kinematics/inverse.hpp"
 #include "support.hpp"
 
 using namespace cablekit;
@@ -378,6 +380,55 @@ TEST(AdaptiveDesign, SquareDexterityArcMinimumIsTheDiscMinimum) {
     EXPECT_NEAR(st.max, 1.0, 1e-3) << rho;  // isotropic at the centre
   }
   EXPECT_NEAR(squareDesignMinDexterity(0), 1.0, 1e-12);
+}
+
+TEST(AdaptiveDesign, Fig38BendIsTheMinimumMovingFromTheAxisToTheDiagonal) {
+  // Fig. 3.8(a) bends near kappa^-1 = 0.69-0.72. Cross-check: a fine search over the whole circle
+  // of radius rho L (the index decreases away from the centre, so the disc's minimum is on it)
+  // finds the library's value, and the minimiser leaves the axis (phi = 0) near rho = 0.755 and
+  // reaches the diagonal (phi = pi/4) near rho = 0.857: the bend is real, and a smooth one.
+  const double r = 0.05;
+  const RobotModel m = squareDexterityModel(1.0, r);
+  KinematicsData kd(m);
+  auto at = [&](double phi, double rho) {
+    Pose p(3);
+    p << rho * std::cos(phi), rho * std::sin(phi), 0.0;
+    double v = std::nan("");
+    DexterityOptions o;
+    o.characteristic_length = std::sqrt(2.0) * r;
+    if (inverseKinematics(m, p, kd, kStructure) != KinematicsStatus::Ok ||
+        dexterity(m, kd, o, v) != IndexStatus::Ok)
+      ADD_FAILURE() << phi << " " << rho;
+    return v;
+  };
+  for (double rho : {0.70, 0.76, 0.80, 0.83, 0.85, 0.86, 0.90}) {
+    double best = 2.0, where = 0.0;
+    const int n = 5760;  // 1/16 deg over the full circle
+    for (int j = 0; j < n; ++j) {
+      const double phi = 2 * kPi * j / n, v = at(phi, rho);
+      if (v < best) best = v, where = std::abs(std::remainder(phi, kPi / 2));
+    }
+    const double lib = squareDesignMinDexterity(rho);
+    EXPECT_LE(lib, best + 1e-12) << rho;
+    EXPECT_NEAR(lib, best, 1e-6) << rho;  // the grid's step costs < 1e-6 near a minimum
+    if (rho <= 0.75) {
+      EXPECT_LT(where, 1e-9) << rho;
+    } else if (rho >= 0.86) {
+      EXPECT_NEAR(where, kPi / 4, 1e-3) << rho;
+    } else {
+      EXPECT_GT(where, 0.01) << rho;
+      EXPECT_LT(where, kPi / 4 - 0.01) << rho;
+    }
+  }
+  // No corner: one-sided slopes agree along the bend (they differ by 40 % across it).
+  const double h = 1e-4;
+  for (double rho = 0.70; rho <= 0.95; rho += 0.005) {
+    const double a = squareDesignMinDexterity(rho - h), b = squareDesignMinDexterity(rho),
+                 c = squareDesignMinDexterity(rho + h);
+    EXPECT_NEAR((b - a) / h, (c - b) / h, 0.01 * std::abs(c - b) / h + 2e-3) << rho;
+  }
+  EXPECT_NEAR(squareDesignMinDexterity(0.75), 0.719174, 1e-6);
+  EXPECT_NEAR(squareDesignMinDexterity(0.86), 0.691573, 1e-6);
 }
 
 TEST(AdaptiveDesign, SquareDexterityNumbersOf333) {

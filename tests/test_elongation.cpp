@@ -3,6 +3,7 @@
 
 #include <cmath>
 #include <numbers>
+#include <tuple>
 
 #include "support.hpp"
 
@@ -20,6 +21,20 @@ TEST(Elongation, LogarithmicStrainLaw) {
   EXPECT_NEAR(7000e6 * std::log(l / 0.7), 30.0 / 0.28e-6, 1e-3);
   EXPECT_NEAR(unstretchedLength(l, 30.0, ea), 0.7, 1e-15);
   EXPECT_DOUBLE_EQ(stretchedLength(0.7, 30.0, 0.0), 0.7);  // inextensible
+}
+
+TEST(Elongation, LinearAndLogarithmicLawsDifferAsTheSophia3FileSays) {
+  // data/robots/sophia3.yaml: at 94 N (f_max) the linear law stretches 1.17 mm per metre less,
+  // 2.4 % of the stretch; at 100 N 1.32 mm per metre. The series e^x - 1 - x = x^2/2 + x^3/6 + ...
+  // is the independent check of the library's two laws.
+  const double ea = 1960.0;
+  for (const auto& [f, mm_per_m, share] : {std::tuple{94.0, 1.17, 0.024}, {100.0, 1.32, 0.026}}) {
+    const double x = f / ea;
+    const double d = stretchedLength(1.0, f, ea) - stretchedLengthLinear(1.0, f, ea);
+    EXPECT_NEAR(d, x * x / 2 + x * x * x / 6 + x * x * x * x / 24, 1e-8) << f;
+    EXPECT_NEAR(d * 1e3, mm_per_m, 0.005) << f;
+    EXPECT_NEAR(d / x, share, 0.0005) << f;
+  }
 }
 
 TEST(Elongation, SeriesSpringRoundTrip) {

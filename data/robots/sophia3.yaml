@@ -47,7 +47,9 @@
 #     the lower gearmotor was sized to match; the experiment of Sec. 5.7 used 100 N, the spring of
 #     Sec. 4.6.2 was chosen for 120 N).
 #   * ea = E A = 7000 MPa * 0.28 mm^2 = 1960 N (Sec. 5.6.2).  The thesis uses the logarithmic-strain law
-#     l = l0 exp(f/EA) (5.21); a linear model differs by < 0.12 % of the strain at f <= 94 N.
+#     l = l0 exp(f/EA) (5.21); the linear law l0 (1 + f/EA) stretches less, by l0 (e^x - 1 - x),
+#     x = f/EA: at f = 94 N 0.117 % of the length (1.17 mm per metre of cable, 2.4 % of the
+#     stretch), at 100 N 0.132 % (1.32 mm per metre).
 #   * Spring: stiffness P1 / (L1 - L0) = 114 / 4.36 mm = 26 147 N/m (no initial tension, as in eq.
 #     4.4-4.6), free length 22.1 mm.
 #   * Upper winches: drum = pulley, 23 mm, direct drive, 4 x 2500 = 10000 counts per turn (quadrature,
