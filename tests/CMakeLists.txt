@@ -26,7 +26,7 @@ add_dependencies(cablekit_tests cablekit_cli)
 # apps/) replay the kept fuzz inputs in test_fuzz_regressions.cpp.
 find_package(CLI11 REQUIRED)
 target_sources(cablekit_tests PRIVATE fuzz/targets.cpp ${PROJECT_SOURCE_DIR}/apps/format.cpp
-               ${PROJECT_SOURCE_DIR}/apps/common.cpp)
+               ${PROJECT_SOURCE_DIR}/apps/common.cpp ${PROJECT_SOURCE_DIR}/apps/progress.cpp)
 target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 include(GoogleTest)
