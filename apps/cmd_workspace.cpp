@@ -8,19 +8,14 @@
 
 #include <unistd.h>
 
-#ifdef CABLEKIT_HAVE_MPI
-#include <mpi.h>
-#endif
-
 #include <algorithm>
-#include <cstdlib>
 #include <fstream>
 #include <limits>
 #include "cablekit/cablekit.hpp"
-#include "cablekit/workspace/grid_range.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
+#include "mpi.hpp"
 #include "plot.hpp"
 
 namespace cablekit::cli {
@@ -39,7 +34,8 @@ const char* comparisonLabel(const std::string& key) {
 }
 
 int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
-               const std::string& mapsDir, const std::string& orientations, int mapPoints) {
+               const std::string& mapsDir, const std::string& orientations, int mapPoints,
+               bool mpi) {
   if (robots.empty())
     throw Error("compare: give one or more robots, e.g. cablekit compare feriba3 cddr cdhd");
   if (points < 11 || points > 2001)
@@ -50,8 +46,18 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
   if (!orientations.empty()) thetas = parseList(orientations, "--orientations");
   const auto& keys = planarComparisonNames();
   json out = {{"robots", json::object()}};
-  const bool tty = !asJson && isatty(fileno(stderr));
-  if (!mapsDir.empty()) {
+  const bool tty = !asJson && !mpi && isatty(fileno(stderr));
+  // With --mpi every rank evaluates its share of each grid and rank 0 alone writes and prints.
+  const bool root = mpiRankSize().first == 0;
+  auto grid = [&](const RobotModel& r, const PlanarComparisonSetup& s, int n, double theta,
+                  bool reference_only) {
+    if (!mpi) return planarComparisonGrid(r, s, n, theta, reference_only);
+    GridResult g;
+    evaluateGridAcrossRanks(r, planarComparisonSpec(r, s, n, theta), planarComparisonNames(),
+                            planarComparisonIndices(s, reference_only), g);
+    return g;
+  };
+  if (!mapsDir.empty() && root) {
     std::error_code ec;
     std::filesystem::create_directories(mapsDir, ec);
     if (ec) throw Error(fmt::format("--maps: cannot create folder {}: {}", mapsDir, ec.message()));
@@ -61,7 +67,7 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     const RobotModel r = loadRobot(name);
     order.push_back(r.name());
     const PlanarComparisonSetup s = planarComparisonSetup(r);
-    const GridResult res = planarComparisonGrid(r, s, points, r.home()[2], true);
+    const GridResult res = grid(r, s, points, r.home()[2], true);
     json rj = json::object();
     for (int c = 0; c < 6; ++c) {
       const RegionStatistics st = statistics(res, c);
@@ -81,7 +87,8 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     // Figs 2.6-2.11: the whole square at each orientation, the reference circle drawn.
     for (const double deg : thetas) {
       if (tty) std::fprintf(stderr, "\rcompare: maps of %s at %+.0f deg   ", r.name().c_str(), deg);
-      const GridResult map = planarComparisonGrid(r, s, mapPoints, deg * kDeg, false);
+      const GridResult map = grid(r, s, mapPoints, deg * kDeg, false);
+      if (!root) continue;
       const std::string angle = fmt::format("theta{}{}", deg < 0 ? "m" : "p",
                                             static_cast<int>(std::lround(std::fabs(deg))));
       {  // one CSV per orientation with the six indices
@@ -107,6 +114,7 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
       }
     }
   }
+  if (!root) return 0;
   if (tty && !mapsDir.empty()) std::fprintf(stderr, "\n");
   if (asJson) {
     printJson(out);
@@ -144,60 +152,6 @@ struct WorkspaceArgs {
   int points = 101;
   double f_min = std::nan(""), f_max = std::nan(""), above = std::nan("");
   bool mpi = false;
-};
-
-/// The grid split across the MPI ranks, one thread per rank: each evaluates its share
-/// (gridShare) and rank 0 gathers the values, which are the single-process ones bit for bit.
-/// Returns false on the ranks that only compute. Timings go to stderr with CABLEKIT_MPI_TIMING.
-bool evaluateAcrossRanks(const RobotModel& r, const GridSpec& g, const PoseIndex& fn,
-                         GridResult& res) {
-#ifdef CABLEKIT_HAVE_MPI
-  int rank = 0, size = 1;
-  MPI_Comm_rank(MPI_COMM_WORLD, &rank);
-  MPI_Comm_size(MPI_COMM_WORLD, &size);
-  const double t0 = MPI_Wtime();
-  const auto [first, count] = gridShare(g.size(), rank, size);
-  GridOptions o;
-  o.threads = 1;
-  res = evaluateGridRange(r, g, {fn.name}, fn.f, first, count, o);
-  const double t1 = MPI_Wtime();
-  std::vector<int> counts(static_cast<size_t>(size)), displs(static_cast<size_t>(size));
-  for (int k = 0; k < size; ++k) {
-    const auto [f, c] = gridShare(g.size(), k, size);
-    counts[static_cast<size_t>(k)] = c;
-    displs[static_cast<size_t>(k)] = f;
-  }
-  std::vector<double> mine(res.values.begin() + first, res.values.begin() + first + count);
-  MPI_Gatherv(mine.data(), count, MPI_DOUBLE, rank == 0 ? res.values.data() : nullptr,
-              counts.data(), displs.data(), MPI_DOUBLE, 0, MPI_COMM_WORLD);
-  const double t2 = MPI_Wtime();
-  if (std::getenv("CABLEKIT_MPI_TIMING"))
-    std::fprintf(stderr, "mpi rank %d/%d: %d points, compute %.6f s, gather %.6f s\n", rank, size,
-                 count, t1 - t0, t2 - t1);
-  return rank == 0;
-#else
-  (void)r, (void)g, (void)fn, (void)res;
-  throw Error("--mpi: this cablekit was built without MPI (configure with -DCABLEKIT_MPI=ON)");
-#endif
-}
-
-/// MPI_Init/MPI_Finalize around a --mpi run.
-struct MpiSession {
-  explicit MpiSession(bool on) : on_(on) {
-#ifdef CABLEKIT_HAVE_MPI
-    if (on_) MPI_Init(nullptr, nullptr);
-#endif
-  }
-  ~MpiSession() {
-#ifdef CABLEKIT_HAVE_MPI
-    if (on_) MPI_Finalize();
-#endif
-  }
-  MpiSession(const MpiSession&) = delete;
-  MpiSession& operator=(const MpiSession&) = delete;
-
- private:
-  bool on_;
 };
 
 int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
@@ -249,7 +203,7 @@ int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
     opts.progress = [](double d) { std::fprintf(stderr, "\rworkspace: %3.0f %%", 100 * d); };
   GridResult res;
   if (a.mpi) {
-    if (!evaluateAcrossRanks(r, g, *fn, res)) return 0;  // only rank 0 reports
+    if (!evaluateGridAcrossRanks(r, g, {fn->name}, fn->f, res)) return 0;  // rank 0 reports
   } else {
     res = evaluateGrid(r, g, {fn->name}, fn->f, opts);
   }
@@ -376,7 +330,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
   });
   struct CompareArgs {
     std::vector<std::string> robots;
-    bool json = false;
+    bool json = false, mpi = false;
     int points = 500, map_points = 201;
     std::string maps, orientations;
   };
@@ -394,8 +348,12 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
                       "theta_e of the maps in deg (default -30,0,30)");
   compare->add_option("--map-points", c->map_points,
                       "grid points per side of the maps (default 201)");
+  compare->add_flag(
+      "--mpi", c->mpi,
+      "split every grid across the ranks of mpirun, one thread each (rank 0 reports)");
   compare->callback([c, &rc] {
-    rc = cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points);
+    const MpiSession mpi(c->mpi);
+    rc = cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points, c->mpi);
   });
 }
 

@@ -69,10 +69,17 @@ add_test(NAME consumer.find_package
     -P ${CMAKE_CURRENT_SOURCE_DIR}/consumer/run.cmake)
 set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 900)
 
-# cablekit workspace --mpi gives the single-process result (CABLEKIT_MPI, Open MPI's mpiexec).
+# workspace, compare and design task with --mpi give the single-process results (CABLEKIT_MPI,
+# Open MPI's mpiexec): tests/mpi/*.cmake.
 if(CABLEKIT_MPI)
-  add_test(NAME mpi.workspace_identical
-    COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cablekit_cli> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
-      -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mpi-work -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi/compare.cmake)
-  set_tests_properties(mpi.workspace_identical PROPERTIES TIMEOUT 600)
+  foreach(t workspace:compare compare:compare_robots)
+    string(REPLACE ":" ";" t ${t})
+    list(GET t 0 name)
+    list(GET t 1 script)
+    add_test(NAME mpi.${name}_identical
+      COMMAND ${CMAKE_COMMAND} -DCLI=$<TARGET_FILE:cablekit_cli> -DMPIEXEC=${MPIEXEC_EXECUTABLE}
+        -DWORK_DIR=${CMAKE_CURRENT_BINARY_DIR}/mpi-work/${name}
+        -P ${CMAKE_CURRENT_SOURCE_DIR}/mpi/${script}.cmake)
+    set_tests_properties(mpi.${name}_identical PROPERTIES TIMEOUT 600)
+  endforeach()
 endif()

@@ -97,8 +97,8 @@ PoseFunction planarComparisonIndices(const PlanarComparisonSetup& s, bool refere
       };
 }
 
-GridResult planarComparisonGrid(const RobotModel& model, const PlanarComparisonSetup& s, int points,
-                                double theta, bool reference_only, const GridOptions& options) {
+GridSpec planarComparisonSpec(const RobotModel& model, const PlanarComparisonSetup& s, int points,
+                              double theta) {
   if (points < 2 || points > 5001)
     throw Error(fmt::format("comparison: {} grid points per side is outside [2, 5001]", points));
   GridSpec g;
@@ -107,8 +107,13 @@ GridResult planarComparisonGrid(const RobotModel& model, const PlanarComparisonS
   g.points = {points, points, 1};
   g.base = model.home();
   g.base[2] = theta;
-  return evaluateGrid(model, g, planarComparisonNames(), planarComparisonIndices(s, reference_only),
-                      options);
+  return g;
+}
+
+GridResult planarComparisonGrid(const RobotModel& model, const PlanarComparisonSetup& s, int points,
+                                double theta, bool reference_only, const GridOptions& options) {
+  return evaluateGrid(model, planarComparisonSpec(model, s, points, theta), planarComparisonNames(),
+                      planarComparisonIndices(s, reference_only), options);
 }
 
 std::vector<std::pair<std::string, std::array<double, 4>>> thesisTable21(const std::string& robot) {

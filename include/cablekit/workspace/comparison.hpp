@@ -34,6 +34,10 @@ PlanarComparisonSetup planarComparisonSetup(const RobotModel& model);
 /// reference circle.
 PoseFunction planarComparisonIndices(const PlanarComparisonSetup& setup, bool reference_only);
 
+/// The points x points grid of the layout's square at orientation theta (rad).
+GridSpec planarComparisonSpec(const RobotModel& model, const PlanarComparisonSetup& setup,
+                              int points, double theta);
+
 /// The six indices over a points x points grid of the layout's square at orientation theta (rad);
 /// with reference_only only the reference circle is evaluated (Table 2.1).
 GridResult planarComparisonGrid(const RobotModel& model, const PlanarComparisonSetup& setup,
