@@ -24,6 +24,7 @@
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
+#include "mpi.hpp"
 #include "plot.hpp"
 
 namespace cablekit::cli {
@@ -390,6 +391,7 @@ struct TaskArgs {
   bool quasi_static = false;
   bool json = false;
   bool quiet = false;
+  bool mpi = false;
 };
 
 std::atomic<bool> g_stop{false};
@@ -578,6 +580,32 @@ int cmdTask(const TaskArgs& a) {
                  100 * p.feasible_fraction,
                  p.front_size ? fmt::format("  front {}", p.front_size) : std::string(), p.seconds);
     };
+  // --mpi: every rank runs the same algorithm with the same seed; each batch of designs is split
+  // across the ranks and every rank gets all the fitness values, so all stay in step. Rank 0
+  // alone reports, checkpoints and writes.
+  const int rank = mpiRankSize().first;
+  MpiShareTime mpiTime;
+  long long batches = 0;
+  if (a.mpi) {
+    if (oo.algorithm == TaskAlgorithm::SADE || oo.algorithm == TaskAlgorithm::SGA)
+      throw Error(fmt::format(
+          "--mpi: --algorithm {} evaluates one design at a time (pagmo gives it no batch "
+          "evaluator), so it cannot spread its designs over the ranks; use pso or nsga2",
+          a.algorithm));
+    oo.spread = [&](int n, int width, double* out, const std::function<void(int, int)>& evaluate) {
+      const MpiShareTime t = shareAcrossRanks(
+          n, width,
+          [&](int first, int count) {
+            evaluate(first, count);
+            return out;
+          },
+          true);
+      mpiTime.compute += t.compute, mpiTime.communicate += t.communicate, ++batches;
+    };
+    if (a.threads == 0) oo.threads = 1;  // one thread per rank
+    oo.stop = nullptr;                   // a stop seen by one rank only would hang the others
+    if (rank != 0) oo.checkpoint.clear(), oo.progress = {};
+  }
   if (const std::string v = oo.validate(); !v.empty()) throw Error(v);
   g_stop = false;
   std::signal(SIGINT, onInterrupt);
@@ -640,7 +668,7 @@ int cmdTask(const TaskArgs& a) {
     po.algorithm = TaskAlgorithm::NSGA2;
     po.population = (oo.population + 3) / 4 * 4;
     po.checkpoint.clear(), po.resume.clear();
-    if (!a.quiet) fmt::print(stderr, "Pareto front (14): NSGA-II\n");
+    if (!a.quiet && rank == 0) fmt::print(stderr, "Pareto front (14): NSGA-II\n");
     front = optimizeTask(ev, po);
     j["pareto"] = json::array();
     for (int i : front.front)
@@ -654,7 +682,7 @@ int cmdTask(const TaskArgs& a) {
     mo.generations = a.map_generations;
     mo.progress = {};
     map = weightMap(ev, a.map_step, mo, [&](int k, int n) {
-      if (!a.quiet) fmt::print(stderr, "weight map: {}/{}\n", k, n);
+      if (!a.quiet && rank == 0) fmt::print(stderr, "weight map: {}/{}\n", k, n);
     });
     j["weight_map"] = json::array();
     for (const auto& c : map)
@@ -666,6 +694,13 @@ int cmdTask(const TaskArgs& a) {
                                  {"feasible", c.evaluation.feasible()}});
   }
 
+  if (a.mpi && mpiTiming())
+    fmt::print(stderr,
+               "mpi rank {}/{}: {} batches of designs, compute {:.6f} s, allgather {:.6f} s "
+               "({:.3f} ms per batch)\n",
+               rank, mpiRankSize().second, batches, mpiTime.compute, mpiTime.communicate,
+               batches ? 1e3 * mpiTime.communicate / static_cast<double>(batches) : 0.0);
+  if (rank != 0) return 0;
   if (!a.out.empty()) {
     std::error_code ec;
     std::filesystem::create_directories(a.out, ec);
@@ -971,7 +1006,13 @@ void addDesignCommands(CLI::App& app, int& rc) {
                    "directory for design.yaml, report.json/txt, history, Pareto, maps, Fig. 9");
   task->add_flag("--json", t->json, "print one JSON document");
   task->add_flag("--quiet", t->quiet, "no progress lines on stderr");
-  task->callback([t, &rc] { rc = cmdTask(*t); });
+  task->add_flag("--mpi", t->mpi,
+                 "spread each population over the ranks of mpirun, one thread each unless "
+                 "--threads (pso, nsga2; rank 0 reports)");
+  task->callback([t, &rc] {
+    const MpiSession mpi(t->mpi);
+    rc = cmdTask(*t);
+  });
 }
 
 }  // namespace cablekit::cli

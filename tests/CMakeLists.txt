@@ -72,7 +72,7 @@ set_tests_properties(consumer.find_package PROPERTIES TIMEOUT 900)
 # workspace, compare and design task with --mpi give the single-process results (CABLEKIT_MPI,
 # Open MPI's mpiexec): tests/mpi/*.cmake.
 if(CABLEKIT_MPI)
-  foreach(t workspace:compare compare:compare_robots)
+  foreach(t workspace:compare compare:compare_robots design:design)
     string(REPLACE ":" ";" t ${t})
     list(GET t 0 name)
     list(GET t 1 script)

@@ -53,31 +53,42 @@ struct TaskProblem {
 };
 
 /// Batch evaluation on a fixed number of threads: design k on thread k mod T, so the result does
-/// not depend on T (each fitness is a pure function of its design).
+/// not depend on T (each fitness is a pure function of its design). With a spread, this process
+/// evaluates only its share of the batch and the spread fills in the rest.
 struct ThreadsBfe {
   unsigned threads = 1;
+  TaskBatchSpread spread;
   pagmo::vector_double operator()(const pagmo::problem& p, const pagmo::vector_double& dvs) const {
     const auto nx = p.get_nx(), nf = p.get_nf();
     const size_t n = dvs.size() / nx;
     pagmo::vector_double out(n * nf);
     const TaskProblem* udp = p.extract<TaskProblem>();
-    auto work = [&](size_t t, size_t T) {
-      for (size_t k = t; k < n; k += T) {
-        const pagmo::vector_double x(dvs.begin() + static_cast<std::ptrdiff_t>(k * nx),
-                                     dvs.begin() + static_cast<std::ptrdiff_t>((k + 1) * nx));
-        const pagmo::vector_double f = udp ? udp->fitness(x) : p.fitness(x);
-        std::copy(f.begin(), f.end(), out.begin() + static_cast<std::ptrdiff_t>(k * nf));
+    auto range = [&](size_t first, size_t count) {
+      auto work = [&](size_t t, size_t T) {
+        for (size_t k = first + t; k < first + count; k += T) {
+          const pagmo::vector_double x(dvs.begin() + static_cast<std::ptrdiff_t>(k * nx),
+                                       dvs.begin() + static_cast<std::ptrdiff_t>((k + 1) * nx));
+          const pagmo::vector_double f = udp ? udp->fitness(x) : p.fitness(x);
+          std::copy(f.begin(), f.end(), out.begin() + static_cast<std::ptrdiff_t>(k * nf));
+        }
+      };
+      const size_t T = std::max<size_t>(1, std::min<size_t>(threads, count));
+      if (T == 1 || !udp) {
+        work(0, 1);
+        return;
       }
+      std::vector<std::thread> pool;
+      for (size_t t = 1; t < T; ++t) pool.emplace_back(work, t, T);
+      work(0, T);
+      for (auto& th : pool) th.join();
     };
-    const size_t T = std::max<size_t>(1, std::min<size_t>(threads, n));
-    if (T == 1 || !udp) {
-      work(0, 1);
+    if (!spread) {
+      range(0, n);
       return out;
     }
-    std::vector<std::thread> pool;
-    for (size_t t = 1; t < T; ++t) pool.emplace_back(work, t, T);
-    work(0, T);
-    for (auto& th : pool) th.join();
+    spread(static_cast<int>(n), static_cast<int>(nf), out.data(), [&](int first, int count) {
+      range(static_cast<size_t>(first), static_cast<size_t>(count));
+    });
     return out;
   }
   std::string get_name() const { return "cablekit fixed-thread batch evaluator"; }
@@ -210,6 +221,11 @@ std::string TaskOptimizeOptions::validate() const {
   if (population < 5 || population > 100000) return "population must be in [5, 100000]";
   if (algorithm == TaskAlgorithm::NSGA2 && population % 4 != 0)
     return fmt::format("NSGA-II needs a population that is a multiple of 4, got {}", population);
+  if (spread && (algorithm == TaskAlgorithm::SADE || algorithm == TaskAlgorithm::SGA))
+    return fmt::format(
+        "{} evaluates one design at a time (pagmo gives it no batch evaluator), so its designs "
+        "cannot be spread over processes; use pso or nsga2",
+        toString(algorithm));
   if (generations < 0) return "generations must be >= 0";
   if (block < 1) return "block must be >= 1";
   if (threads < 0) return "threads must be >= 0 (0: every core)";
@@ -233,7 +249,7 @@ TaskOptimizeResult optimizeTask(const TaskEvaluator& ev, const TaskOptimizeOptio
   TaskProblem udp{&ev, o.weights, o.algorithm == TaskAlgorithm::NSGA2};
   pagmo::problem prob(udp);
   const unsigned hw = std::max(1u, std::thread::hardware_concurrency());
-  const pagmo::bfe bfe(ThreadsBfe{o.threads > 0 ? static_cast<unsigned>(o.threads) : hw});
+  const pagmo::bfe bfe(ThreadsBfe{o.threads > 0 ? static_cast<unsigned>(o.threads) : hw, o.spread});
   int done = 0;
   pagmo::population pop(prob, 0u, o.seed);
   if (!o.resume.empty()) {

@@ -36,6 +36,12 @@ struct TaskProgress {
   double seconds = 0.0;          ///< Wall time since the start of this run.
 };
 
+/// Spreads a batch of n designs over processes: calls evaluate(first, count) for this process's
+/// share, which writes those designs' fitness rows (width values each) into out (n * width), and
+/// fills the other rows of out with the other processes' (`cablekit design task --mpi`).
+using TaskBatchSpread = std::function<void(int n, int width, double* out,
+                                           const std::function<void(int, int)>& evaluate)>;
+
 /// Options of optimizeTask (defaults: Ennaiem Table 1 and Sec. 3.2, 200 generations).
 struct TaskOptimizeOptions {
   TaskAlgorithm algorithm = TaskAlgorithm::PSO;
@@ -49,6 +55,7 @@ struct TaskOptimizeOptions {
   std::array<double, 3> weights{0.45, 0.45, 0.1};     ///< beta of (19) for the mono-objective runs.
   std::function<void(const TaskProgress&)> progress;  ///< Called after every block.
   const std::atomic<bool>* stop = nullptr;            ///< Set to stop after the current block.
+  TaskBatchSpread spread;  ///< PSO, NSGA-II: batches spread over processes (empty: all here).
   /// Empty when valid, otherwise what is wrong.
   std::string validate() const;
 };
