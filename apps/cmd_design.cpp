@@ -600,7 +600,8 @@ int cmdTask(const TaskArgs& a) {
             return out;
           },
           true);
-      mpiTime.compute += t.compute, mpiTime.communicate += t.communicate, ++batches;
+      mpiTime += t;
+      ++batches;
     };
     if (a.threads == 0) oo.threads = 1;  // one thread per rank
     oo.stop = nullptr;                   // a stop seen by one rank only would hang the others
@@ -696,9 +697,10 @@ int cmdTask(const TaskArgs& a) {
 
   if (a.mpi && mpiTiming())
     fmt::print(stderr,
-               "mpi rank {}/{}: {} batches of designs, compute {:.6f} s, allgather {:.6f} s "
-               "({:.3f} ms per batch)\n",
-               rank, mpiRankSize().second, batches, mpiTime.compute, mpiTime.communicate,
+               "mpi rank {}/{}: {} batches of designs, compute {:.6f} s, wait {:.6f} s, "
+               "allgather {:.6f} s ({:.3f} ms per batch)\n",
+               rank, mpiRankSize().second, batches, mpiTime.compute, mpiTime.wait,
+               mpiTime.communicate,
                batches ? 1e3 * mpiTime.communicate / static_cast<double>(batches) : 0.0);
   if (rank != 0) return 0;
   if (!a.out.empty()) {

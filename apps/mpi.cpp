@@ -42,6 +42,11 @@ std::pair<int, int> mpiRankSize() {
   return {rank, size};
 }
 
+MpiShareTime& MpiShareTime::operator+=(const MpiShareTime& t) {
+  compute += t.compute, wait += t.wait, communicate += t.communicate;
+  return *this;
+}
+
 bool mpiTiming() {
   return std::getenv("CABLEKIT_MPI_TIMING") != nullptr;
 }
@@ -55,6 +60,9 @@ MpiShareTime shareAcrossRanks(int n, int width, const std::function<double*(int,
   const auto [first, count] = gridShare(n, rank, size);
   double* values = compute(first, count);
   const double t1 = MPI_Wtime();
+  // Time in the gather = waiting for the slowest rank + the transfer: the barrier tells them apart.
+  if (mpiTiming()) MPI_Barrier(MPI_COMM_WORLD);
+  const double t2 = MPI_Wtime();
   std::vector<int> counts(static_cast<size_t>(size)), displs(static_cast<size_t>(size));
   for (int k = 0; k < size; ++k) {
     const auto [f, c] = gridShare(n, k, size);
@@ -73,7 +81,8 @@ MpiShareTime shareAcrossRanks(int n, int width, const std::function<double*(int,
                 MPI_DOUBLE, nullptr, nullptr, nullptr, MPI_DOUBLE, 0, MPI_COMM_WORLD);
   }
   t.compute = t1 - t0;
-  t.communicate = MPI_Wtime() - t1;
+  t.wait = t2 - t1;
+  t.communicate = MPI_Wtime() - t2;
   return t;
 #else
   (void)n, (void)width, (void)compute, (void)to_all;
@@ -97,8 +106,8 @@ bool evaluateGridAcrossRanks(const RobotModel& model, const GridSpec& spec,
       false);
   const auto [rank, size] = mpiRankSize();
   if (mpiTiming())
-    std::fprintf(stderr, "mpi rank %d/%d: %d points, compute %.6f s, gather %.6f s\n", rank, size,
-                 mine, t.compute, t.communicate);
+    std::fprintf(stderr, "mpi rank %d/%d: %d points, compute %.6f s, wait %.6f s, gather %.6f s\n",
+                 rank, size, mine, t.compute, t.wait, t.communicate);
   return rank == 0;
 }
 

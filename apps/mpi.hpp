@@ -23,9 +23,11 @@ struct MpiSession {
 /// This process's rank and the number of ranks (0 and 1 outside a --mpi run).
 std::pair<int, int> mpiRankSize();
 
-/// Seconds a share took: computing it and in the MPI calls that gathered it.
+/// Seconds a share took: computing it, waiting for the slowest rank (measured by a barrier, only
+/// with CABLEKIT_MPI_TIMING) and in the MPI call that gathered it.
 struct MpiShareTime {
-  double compute = 0.0, communicate = 0.0;
+  double compute = 0.0, wait = 0.0, communicate = 0.0;
+  MpiShareTime& operator+=(const MpiShareTime& t);
 };
 
 /// n items of `width` doubles each split across the ranks (gridShare): compute(first, count)
