@@ -16,7 +16,7 @@ option(CABLEKIT_SANITIZE "Build with AddressSanitizer and UndefinedBehaviorSanit
 option(CABLEKIT_WERROR "Treat warnings as errors" OFF)
 option(CABLEKIT_BUILD_FUZZERS "Build the libFuzzer targets of tests/fuzz (clang) and run them as tests" OFF)
 option(CABLEKIT_BUILD_PYTHON "Build the Python module in python/ (pybind11) and its pytest suite" OFF)
-option(CABLEKIT_MPI "cablekit workspace --mpi: split grids across MPI ranks (Open MPI)" OFF)
+option(CABLEKIT_MPI "cablekit workspace|compare|design task --mpi: work split across MPI ranks (Open MPI)" OFF)
 
 find_program(CCACHE_PROGRAM ccache)
 if(CCACHE_PROGRAM)

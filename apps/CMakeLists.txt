@@ -5,7 +5,7 @@ set_target_properties(cablekit_cli PROPERTIES OUTPUT_NAME cablekit)
 target_link_libraries(cablekit_cli PRIVATE cablekit::cablekit cablekit::json CLI11::CLI11 fmt::fmt nlohmann_json::nlohmann_json
                       cablekit_warnings)
 install(TARGETS cablekit_cli RUNTIME DESTINATION ${CMAKE_INSTALL_BINDIR})
-# cablekit workspace --mpi (Debian libopenmpi-dev): grids split across the ranks of mpirun.
+# --mpi of workspace, compare and design task (Debian libopenmpi-dev): work split across the ranks of mpirun.
 if(CABLEKIT_MPI)
   find_package(MPI REQUIRED COMPONENTS CXX)
   target_link_libraries(cablekit_cli PRIVATE MPI::MPI_CXX)
