@@ -1013,7 +1013,7 @@ void addDesignCommands(CLI::App& app, int& rc) {
                  "--threads (pso, nsga2; rank 0 reports)");
   task->callback([t, &rc] {
     const MpiSession mpi(t->mpi);
-    rc = cmdTask(*t);
+    rc = mpi.run([&] { return cmdTask(*t); });
   });
 }
 

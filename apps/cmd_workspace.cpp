@@ -326,7 +326,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
       "split the grid across the ranks of mpirun, one thread each (rank 0 reports)");
   workspace->callback([ra, a, &rc] {
     const MpiSession mpi(a->mpi);
-    rc = cmdWorkspace(*ra, *a);
+    rc = mpi.run([&] { return cmdWorkspace(*ra, *a); });
   });
   struct CompareArgs {
     std::vector<std::string> robots;
@@ -353,7 +353,10 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
       "split every grid across the ranks of mpirun, one thread each (rank 0 reports)");
   compare->callback([c, &rc] {
     const MpiSession mpi(c->mpi);
-    rc = cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points, c->mpi);
+    rc = mpi.run([&] {
+      return cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points,
+                        c->mpi);
+    });
   });
 }
 

@@ -28,6 +28,21 @@ MpiSession::~MpiSession() {
 #endif
 }
 
+int MpiSession::run(const std::function<int()>& command) const {
+  try {
+    return command();
+  } catch (const std::exception& e) {
+    const auto [rank, size] = mpiRankSize();
+    if (on_ && size > 1) {
+      std::fprintf(stderr, "cablekit: error (rank %d of %d): %s\n", rank, size, e.what());
+#ifdef CABLEKIT_HAVE_MPI
+      MPI_Abort(MPI_COMM_WORLD, 2);
+#endif
+    }
+    throw;
+  }
+}
+
 std::pair<int, int> mpiRankSize() {
   int rank = 0, size = 1;
 #ifdef CABLEKIT_HAVE_MPI

@@ -13,6 +13,9 @@ namespace cablekit::cli {
 struct MpiSession {
   explicit MpiSession(bool on);
   ~MpiSession();
+  /// Runs the command; an error on one of several ranks ends them all (MPI_Abort, exit code 2),
+  /// since the others may be waiting for it in a collective call, after printing it.
+  int run(const std::function<int()>& command) const;
   MpiSession(const MpiSession&) = delete;
   MpiSession& operator=(const MpiSession&) = delete;
 
