@@ -5,6 +5,7 @@
 #include <algorithm>
 #include <cmath>
 #include <cstdio>
+#include <functional>
 #include <numbers>
 #include <random>
 
@@ -403,6 +404,40 @@ TEST(TaskOptimizer, StopAndResumeGiveTheUninterruptedRun) {
   } catch (const Error& e) {
     EXPECT_NE(std::string(e.what()).find("--seed 9"), std::string::npos) << e.what();
   }
+}
+
+// A spread that plays two processes (TaskOptimizeOptions::spread, design task --mpi): the second
+// share first, then the first; each share writes its own rows only, and the run is the one
+// without a spread, bit for bit.
+TEST(TaskOptimizer, SpreadBatchesGiveTheUnspreadRun) {
+  const TaskEvaluator ev = figureEightEvaluator();
+  for (const TaskAlgorithm alg : {TaskAlgorithm::PSO, TaskAlgorithm::NSGA2}) {
+    TaskOptimizeOptions o;
+    o.algorithm = alg;
+    o.population = 12, o.generations = 3, o.block = 3, o.seed = 7, o.threads = 1;
+    const TaskOptimizeResult plain = optimizeTask(ev, o);
+    int batches = 0;
+    bool ownRowsOnly = true;
+    o.spread = [&](int n, int width, double* out, const std::function<void(int, int)>& evaluate) {
+      ++batches;
+      const int half = n / 2;
+      std::fill(out, out + n * width, std::nan(""));
+      evaluate(half, n - half);
+      for (int i = 0; i < half * width; ++i) ownRowsOnly = ownRowsOnly && std::isnan(out[i]);
+      evaluate(0, half);
+    };
+    const TaskOptimizeResult spread = optimizeTask(ev, o);
+    EXPECT_TRUE(ownRowsOnly) << toString(alg);
+    EXPECT_GT(batches, o.generations) << toString(alg);  // the first population and each step
+    EXPECT_TRUE(spread.population == plain.population) << toString(alg);
+    EXPECT_TRUE(spread.objectives == plain.objectives) << toString(alg);
+    EXPECT_TRUE(spread.best == plain.best) << toString(alg);
+  }
+  TaskOptimizeOptions o;
+  o.algorithm = TaskAlgorithm::SADE;
+  o.spread = [](int, int, double*, const std::function<void(int, int)>&) {};
+  EXPECT_NE(o.validate().find("sade evaluates one design at a time"), std::string::npos)
+      << o.validate();
 }
 
 TEST(TaskOptimizer, Nsga2FrontIsNonDominatedAndFeasible) {
