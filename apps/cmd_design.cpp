@@ -143,8 +143,8 @@ std::vector<std::string> writeFigures(const AdaptiveArgs& a, const AdaptiveRequi
   // the fully-adaptive designs as markers at k = 1.
   const auto rows = adaptiveDesignDiagram(a.samples);
   std::vector<std::vector<double>> t33, t34;
-  LineSeries trad{"traditional r_REQ/R (3.8)", {}, {}, "lines"};
-  LineSeries semi_r{"semi-adaptive r_REQ/L (3.21b)", {}, {}, "dashed"};
+  LineSeries trad{"traditional r_{REQ}/R (3.8)", {}, {}, "lines"};
+  LineSeries semi_r{"semi-adaptive r_{REQ}/L (3.21b)", {}, {}, "dashed"};
   LineSeries semi_h{"semi-adaptive H/L (3.22)", {}, {}, "dashed"};
   LineSeries trad_a{"traditional", {}, {}, "lines"};
   LineSeries semi_a{"semi-adaptive", {}, {}, "dashed"};
@@ -160,25 +160,26 @@ std::vector<std::string> writeFigures(const AdaptiveArgs& a, const AdaptiveRequi
   writeTable(dir + "fig3_3.csv", {"k", "traditional_r_over_R", "semi_r_over_L", "semi_H_over_L"},
              t33);
   LinePlotOptions o;
-  o.title = "Fig. 3.3: layout size against force performance k = F_REQ / iF,max";
-  o.xlabel = "k = F_REQ / iF,max";
-  o.ylabel = "(r_REQ/R)_opt, (r_REQ/L)_opt, (H/L)_opt";
+  o.enhanced = true;  // subscripts
+  o.title = "Fig. 3.3: layout size against force performance k = F_{REQ} / _iF_{max}";
+  o.xlabel = "k = F_{REQ} / _iF_{max} (ratio)";
+  o.ylabel = "(r_{REQ}/R)_{opt}, (r_{REQ}/L)_{opt}, (H/L)_{opt} (ratio)";
   o.xrange = {0, 1.02};
   o.yrange = {0, 1.05};
   o.key = "bottom left";
   linePlot({trad,
             semi_r,
             semi_h,
-            {"adaptive triangular (1/sqrt 2)", {1.0}, {kTriangularRadiusRatio}, "asterisk"},
+            {"adaptive triangular (1/√2)", {1.0}, {kTriangularRadiusRatio}, "asterisk"},
             {"adaptive circular (1)", {1.0}, {1.0}, "points"}},
            dir + "fig3_3", o);
   add(dir + "fig3_3", true);
   writeTable(dir + "fig3_4.csv", {"k", "traditional_area_ratio", "semi_area_ratio"}, t34);
-  o.title = "Fig. 3.4: A_us/A_tot against force performance k";
-  o.ylabel = "(A_us/A_tot)_opt";
+  o.title = "Fig. 3.4: A_{us}/A_{tot} against force performance k";
+  o.ylabel = "(A_{us}/A_{tot})_{opt} (ratio)";
   linePlot({trad_a,
             semi_a,
-            {"adaptive triangular (2 pi/9)", {1.0}, {kTriangularAreaRatio}, "asterisk"},
+            {"adaptive triangular (2π/9)", {1.0}, {kTriangularAreaRatio}, "asterisk"},
             {"adaptive circular (1)", {1.0}, {1.0}, "points"}},
            dir + "fig3_4", o);
   add(dir + "fig3_4", true);
@@ -194,9 +195,9 @@ std::vector<std::string> writeFigures(const AdaptiveArgs& a, const AdaptiveRequi
     d_a.x.push_back(w.kappa_min), d_a.y.push_back(w.area_ratio);
   }
   writeTable(dir + "fig3_8.csv", {"r_over_L", "kappa_min_inv", "area_ratio"}, t38);
-  o.title = "Fig. 3.8(a): (r_REQ/L)_opt against the dexterity kappa(A_bar)^-1_min";
-  o.xlabel = "kappa(A_bar)^-1_min";
-  o.ylabel = "(r_REQ/L)_opt";
+  o.title = "Fig. 3.8(a): (r_{REQ}/L)_{opt} against the dexterity κ(Ā)^{-1}_{min}";
+  o.xlabel = "κ(Ā)^{-1}_{min} (ratio)";
+  o.ylabel = "(r_{REQ}/L)_{opt} (ratio)";
   o.xrange = {dex.back().kappa_min - 0.02, 1.02};
   o.key = "bottom left";
   o.yrange = {0, 1.05};
@@ -206,10 +207,10 @@ std::vector<std::string> writeFigures(const AdaptiveArgs& a, const AdaptiveRequi
            dir + "fig3_8a", o);
   files.push_back(dir + "fig3_8.csv");
   files.push_back(dir + "fig3_8a.png"), files.push_back(dir + "fig3_8a.svg");
-  o.title = "Fig. 3.8(b): (A_us/A_tot)_opt against the dexterity kappa(A_bar)^-1_min";
-  o.ylabel = "(A_us/A_tot)_opt";
+  o.title = "Fig. 3.8(b): (A_{us}/A_{tot})_{opt} against the dexterity κ(Ā)^{-1}_{min}";
+  o.ylabel = "(A_{us}/A_{tot})_{opt} (ratio)";
   linePlot({d_a,
-            {"adaptive square-like (pi/4)", {1.0}, {kSquareAdaptiveAreaRatio}, "asterisk"},
+            {"adaptive square-like (π/4)", {1.0}, {kSquareAdaptiveAreaRatio}, "asterisk"},
             {"adaptive circular (1)", {1.0}, {kCircularAdaptiveAreaRatio}, "points"}},
            dir + "fig3_8b", o);
   files.push_back(dir + "fig3_8b.png"), files.push_back(dir + "fig3_8b.svg");
@@ -692,7 +693,7 @@ int cmdTask(const TaskArgs& a) {
       LinePlotOptions o;
       o.title = fmt::format("{} run: best F (19) per generation", toString(oo.algorithm));
       o.xlabel = "generation";
-      o.ylabel = "F";
+      o.ylabel = "F (19), dimensionless";
       linePlot({hs}, dir + "history", o);
       files.push_back(dir + "history.png"), files.push_back(dir + "history.svg");
     }
@@ -703,36 +704,45 @@ int cmdTask(const TaskArgs& a) {
       std::vector<std::vector<double>> rows;
       const int n = ev.samples().size();
       std::vector<LineSeries> ts;
-      for (int i = 0; i < robot.numCables(); ++i)
-        ts.push_back({"T" + std::to_string(i + 1), {}, {}, "lines"});
-      LineSeries ks{"stiffness lambda_min/lambda_max (12)", {}, {}, "lines"},
-          ds{"dexterity sigma_min/sigma_max (13)", {}, {}, "dashed"};
+      for (int i = 0; i < robot.numCables(); ++i)  // the legend names the robot's cables
+        ts.push_back({robot.cable(i).name, {}, {}, "lines"});
+      LineSeries ks{"stiffness λ_{min}/λ_{max} (12)", {}, {}, "lines"},
+          ds{"dexterity σ_{min}/σ_{max} (13)", {}, {}, "dashed"};
       for (int jj = 0; jj < n; ++jj) {
         const double time = ev.samples().times[static_cast<size_t>(jj)];
         std::vector<double> r{double(jj), time};
         for (int i = 0; i < robot.numCables(); ++i) {
           r.push_back(prof.tensions(i, jj));
-          ts[static_cast<size_t>(i)].x.push_back(jj),
+          ts[static_cast<size_t>(i)].x.push_back(time),
               ts[static_cast<size_t>(i)].y.push_back(prof.tensions(i, jj));
         }
         r.push_back(prof.stiffness[static_cast<size_t>(jj)]);
         r.push_back(prof.dexterity[static_cast<size_t>(jj)]);
         r.push_back(prof.min_angle[static_cast<size_t>(jj)] / kDeg);
-        ks.x.push_back(jj), ks.y.push_back(prof.stiffness[static_cast<size_t>(jj)]);
-        ds.x.push_back(jj), ds.y.push_back(prof.dexterity[static_cast<size_t>(jj)]);
+        ks.x.push_back(time), ks.y.push_back(prof.stiffness[static_cast<size_t>(jj)]);
+        ds.x.push_back(time), ds.y.push_back(prof.dexterity[static_cast<size_t>(jj)]);
         rows.push_back(r);
       }
       std::string header = "point,t";
       for (int i = 0; i < robot.numCables(); ++i) header += fmt::format(",T{}", i + 1);
       writeRows(dir + "profile.csv", header + ",stiffness_ratio,dexterity,min_angle_deg", rows);
       files.push_back(dir + "profile.csv");
+      if (n > 0) {  // the tension bounds of (7), the lowest one T_min
+        const double t0 = ev.samples().times.front(), t1 = ev.samples().times.back();
+        const double lo = robot.cable(0).f_min;
+        ts.push_back({fmt::format("T_{{min}} = {} N", num(lo)), {t0, t1}, {lo, lo}, "dashed"});
+      }
       LinePlotOptions o;
-      o.title = "Fig. 9(a): cable tensions along the exercise (Ennaiem (7))";
-      o.xlabel = "trajectory point";
+      o.title = fmt::format("Fig. 9(a): cable tensions of {} along {} (Ennaiem (7))",
+                            enhancedLiteral(robot.name()), enhancedLiteral(exercise));
+      o.xlabel = "t [s]";
       o.ylabel = "tension [N]";
+      o.enhanced = true;
+      o.key = "outside right top";
       linePlot(ts, dir + "fig9a_tensions", o);
-      o.title = "Fig. 9(b, c): stiffness ratio and dexterity along the exercise";
-      o.ylabel = "ratio";
+      o.title = fmt::format("Fig. 9(b, c): stiffness ratio and dexterity of {} along {}",
+                            enhancedLiteral(robot.name()), enhancedLiteral(exercise));
+      o.ylabel = "ratio (dimensionless)";
       o.yrange = {0, 1.05};
       o.key = "bottom right";
       linePlot({ks, ds}, dir + "fig9bc_stiffness_dexterity", o);
@@ -791,8 +801,8 @@ int cmdTask(const TaskArgs& a) {
           hist.push_back(std::move(h));
         }
         o.title = "Fig. 7: histograms of the criteria over the Pareto front";
-        o.xlabel = "criterion value";
-        o.ylabel = "designs";
+        o.xlabel = "criterion value (dimensionless)";
+        o.ylabel = "designs (count)";
         o.xrange = {0, 1};
         linePlot(hist, dir + "fig7_histograms", o);
         files.push_back(dir + "fig7_histograms.png"), files.push_back(dir + "fig7_histograms.svg");
@@ -820,10 +830,11 @@ int cmdTask(const TaskArgs& a) {
                       : q == 2 ? c.evaluation.c3
                                : c.objective);
         ValueMapOptions o;
-        o.title = fmt::format("Fig. 8({}): {} of the PSO optimum (beta3 = 1 - beta1 - beta2)",
+        o.title = fmt::format("Fig. 8({}): {} of the PSO optimum (β_3 = 1 - β_1 - β_2)",
                               char('a' + q), what[q]);
-        o.xlabel = "beta1";
-        o.ylabel = "beta2";
+        o.xlabel = "weight β_1";
+        o.ylabel = "weight β_2";
+        o.enhanced = true;
         o.label = names[q];
         const std::string stem = fmt::format("fig8{}_{}", char('a' + q), names[q]);
         valueMap(b1, b2, v, dir + stem, o);

@@ -129,30 +129,34 @@ void writeCsv(const std::string& path, const SessionRecord& rec) {
   }
 }
 
-void writePlots(const std::string& stem, const RobotModel& model, const Record& rec) {
+void writePlots(const std::string& stem, const RobotModel& model, const std::string& exercise,
+                const Record& rec) {
   const MotionPattern m = model.motion();
   const auto names = poseCoordinateNames(m);
   const int nt = translationDof(m);
-  // Path: the first two translation coordinates (x-y).
-  LineSeries ref{"reference", {}, {}, "dashed"}, sim{"simulated", {}, {}, "lines"};
+  // Path: x-y for a planar robot, the three projections for a spatial one.
+  PathSeries ref{"reference", {}, "dashed"}, sim{"simulated", {}, "lines"};
   LineSeries err{"position error", {}, {}, "lines"};
+  auto point = [&](const Pose& x) {
+    std::array<double, 3> p{0, 0, 0};
+    for (int c = 0; c < std::min(nt, 3); ++c) p[static_cast<size_t>(c)] = x[c];
+    return p;
+  };
   for (size_t k = 0; k < rec.t.size(); ++k) {
-    ref.x.push_back(rec.reference[k][0] * 1e3);
-    ref.y.push_back(rec.reference[k][nt > 1 ? 1 : 0] * 1e3);
-    sim.x.push_back(rec.simulated[k][0] * 1e3);
-    sim.y.push_back(rec.simulated[k][nt > 1 ? 1 : 0] * 1e3);
+    ref.p.push_back(point(rec.reference[k]));
+    sim.p.push_back(point(rec.simulated[k]));
     err.x.push_back(rec.t[k]);
     err.y.push_back((rec.reference[k].head(nt) - rec.simulated[k].head(nt)).norm() * 1e3);
   }
   LinePlotOptions po;
-  po.title = "reference and simulated path";
-  po.xlabel = names[0] + " (mm)";
-  po.ylabel = names[nt > 1 ? 1 : 0] + " (mm)";
-  linePlot({ref, sim}, stem + "_path", po);
+  po.title = runTitle(model, exercise, "reference and simulated path");
+  pathPlot({ref, sim}, nt >= 3 ? 3 : 2,
+           {names[0], names[std::min(nt - 1, 1)], names[std::min(nt - 1, 2)]}, stem + "_path", po);
   LinePlotOptions eo;
-  eo.title = "position tracking error";
-  eo.xlabel = "t (s)";
-  eo.ylabel = "|p_ref - p_sim| (mm)";
+  eo.title = enhancedLiteral(runTitle(model, exercise, "position tracking error"));
+  eo.xlabel = "t [s]";
+  eo.ylabel = "|p_{ref} - p_{sim}| [mm]";
+  eo.enhanced = true;
   linePlot({err}, stem + "_errors", eo);
   const int n = model.numCables();
   std::vector<LineSeries> ts;
@@ -163,9 +167,9 @@ void writePlots(const std::string& stem, const RobotModel& model, const Record& 
     ts.push_back(std::move(s));
   }
   LinePlotOptions to;
-  to.title = "cable tensions";
-  to.xlabel = "t (s)";
-  to.ylabel = "tension (N)";
+  to.title = runTitle(model, exercise, "cable tensions");
+  to.xlabel = "t [s]";
+  to.ylabel = "tension [N]";
   linePlot(ts, stem + "_tensions", to);
 }
 
@@ -347,7 +351,7 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
     writeCsv(a.out + ".csv", rec);
     files.push_back(a.out + ".csv");
     const Record plot = plotData(rec);
-    writePlots(a.out, model, plot);
+    writePlots(a.out, model, exName, plot);
     for (const char* p : {"_path", "_errors", "_tensions"})
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
     for (const auto& f : ctl->plots(a.out, plot.t, plot.simulated, plot.extra)) files.push_back(f);

@@ -288,9 +288,17 @@ int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
           a.out);
     } else {
       MapOptions mo;
-      mo.title = fmt::format("{}: {}", r.name(), fn->label);
+      // The index's label names its options (--wrench, --box); the figure names their values.
+      std::string label = fn->label;
+      for (const auto& [opt, value] :
+           {std::pair<std::string, std::string>{"--wrench", a.wrench}, {"--box", a.box}})
+        if (const size_t at = label.find(opt); at != std::string::npos)
+          label.replace(at, opt.size(),
+                        fmt::format("{} ({})", opt == "--box" ? "half-widths" : "wrench",
+                                    value.empty() ? "0" : value));
+      mo.title = fmt::format("{}: {}", r.name(), label);
       if (!a.sweep.empty()) mo.title += fmt::format(" ({} over {})", a.reduce, a.sweep);
-      mo.label = fn->label;
+      mo.label = label;
       if (g.shape == RegionShape::Circle)
         mo.reference_radius = g.radius, mo.reference_centre = g.centre;
       if (std::isfinite(a.above)) {  // the usual levels on a round step, and the threshold's
@@ -300,6 +308,8 @@ int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
         for (double v = std::ceil(st.min / step) * step; v <= st.max; v += step)
           if (std::abs(v - a.above) > 0.25 * step) mo.levels.push_back(v);
         mo.levels.push_back(a.above);
+        mo.highlight = a.above;
+        mo.highlight_label = fmt::format("{} = {} (bounds the area above)", fn->name, num(a.above));
       }
       try {
         contourMap(r, res, 0, a.out, mo);

@@ -10,6 +10,7 @@
 #include <filesystem>
 #include <fstream>
 #include <limits>
+#include <string_view>
 
 #include <sys/wait.h>
 
@@ -26,20 +27,35 @@ std::string gnuplotQuoted(const std::string& s) {
   return out + "\"";
 }
 
-void renderGnuplot(const std::string& what, const std::string& gp, const std::string& stem,
-                   int width, int height, const std::vector<std::string>& scratch) {
-  const std::string size = fmt::format(" size {},{} font 'Sans,11'; set output '", width, height);
-  const std::string cmd =
-      fmt::format("gnuplot -e {} {} && gnuplot -e {} {}",
-                  gnuplotQuoted("set terminal pngcairo" + size + stem + ".png'"), gnuplotQuoted(gp),
-                  gnuplotQuoted("set terminal svg" + size + stem + ".svg'"), gnuplotQuoted(gp));
-  const std::string log = stem + ".gnuplot.log";
+std::string enhancedLiteral(const std::string& s) {
+  std::string out;
+  for (char ch : s) {
+    if (std::string_view("_^{}@&~\\").find(ch) != std::string_view::npos) out += '\\';
+    out += ch;
+  }
+  return out;
+}
+
+bool keepPlotScripts() {
+  const char* v = std::getenv("CABLEKIT_PLOT_KEEP");
+  return v != nullptr && *v != '\0' && std::string_view(v) != "0";
+}
+
+void runGnuplot(const std::string& what, const std::string& gp,
+                const std::vector<std::pair<std::string, std::string>>& targets,
+                const std::vector<std::string>& scratch) {
+  std::string cmd, outputs;
+  for (const auto& [terminal, file] : targets) {
+    cmd += fmt::format("{}gnuplot -e {} {}", cmd.empty() ? "" : " && ",
+                       gnuplotQuoted(terminal + "; set output '" + file + "'"), gnuplotQuoted(gp));
+    outputs += (outputs.empty() ? "" : " or ") + file;
+  }
+  const std::string log = gp + ".log";
   const int rc = std::system((cmd + " 2>" + gnuplotQuoted(log)).c_str());
   if (rc != 0) {
     // No half-drawn figures: gnuplot creates its output before it fails.
     std::error_code ec;
-    std::filesystem::remove(stem + ".png", ec);
-    std::filesystem::remove(stem + ".svg", ec);
+    for (const auto& target : targets) std::filesystem::remove(target.second, ec);
     const bool missing = WIFEXITED(rc) && WEXITSTATUS(rc) == 127;
     std::string first;  // gnuplot's own message
     {
@@ -49,16 +65,41 @@ void renderGnuplot(const std::string& what, const std::string& gp, const std::st
     }
     throw Error(missing
                     ? fmt::format("{}: gnuplot is not installed (scripts/install-deps.sh "
-                                  "installs it); no {}.png or {}.svg written",
-                                  what, stem, stem)
-                    : fmt::format("{}: gnuplot failed: {}; no {}.png or {}.svg written (the "
-                                  "script is {}, gnuplot's messages {})",
-                                  what, first.empty() ? "no message" : first, stem, stem, gp, log));
+                                  "installs it); no {} written",
+                                  what, outputs)
+                    : fmt::format("{}: gnuplot failed: {}; no {} written (the script is {}, "
+                                  "gnuplot's messages {})",
+                                  what, first.empty() ? "no message" : first, outputs, gp, log));
   }
   std::error_code ec;
+  std::filesystem::remove(log, ec);
+  if (keepPlotScripts()) return;
   for (const std::string& f : scratch) std::filesystem::remove(f, ec);
   std::filesystem::remove(gp, ec);
-  std::filesystem::remove(log, ec);
+}
+
+void renderGnuplot(const std::string& what, const std::string& gp, const std::string& stem,
+                   int width, int height, const std::vector<std::string>& scratch) {
+  const std::string size = fmt::format(" size {},{} font 'Sans,11'", width, height);
+  runGnuplot(
+      what, gp,
+      {{"set terminal pngcairo" + size, stem + ".png"}, {"set terminal svg" + size, stem + ".svg"}},
+      scratch);
+}
+
+std::string insideLabel(int tag, const std::string& text, double x, double y,
+                        const std::array<double, 4>& box) {
+  const bool right = x > 0.5 * (box[0] + box[1]), top = y > 0.5 * (box[2] + box[3]);
+  // A point beyond the plot: an arrow after the text points its way.
+  const int sx = x < box[0] ? 0 : x > box[1] ? 2 : 1, sy = y < box[2] ? 0 : y > box[3] ? 2 : 1;
+  static const std::array<const char*, 9> arrows{"↙", "↓", "↘", "←", "", "→", "↖", "↑", "↗"};
+  const std::string shown =
+      text + (sx == 1 && sy == 1 ? "" : " ") + arrows[static_cast<size_t>(sy * 3 + sx)];
+  return fmt::format(
+      "set label {} {} at {:.6g},{:.6g} {} offset {},{} front boxed font ',9' "
+      "noenhanced\n",
+      tag, gnuplotQuoted(shown), std::clamp(x, box[0], box[1]), std::clamp(y, box[2], box[3]),
+      right ? "right" : "left", right ? -1 : 1, top ? -1 : 1);
 }
 
 namespace {
@@ -66,13 +107,14 @@ namespace {
 /// The gnuplot settings shared by the colour maps: equal axes, labels, title, the colour bar
 /// with its palette (blue - yellow - red) and range (auto when empty).
 std::string colourMapHeader(const std::string& xl, const std::string& yl, const std::string& title,
-                            const std::string& label, const std::array<double, 2>& range) {
+                            const std::string& label, const std::array<double, 2>& range,
+                            bool enhanced = false) {
+  const std::string e = enhanced ? " enhanced\n" : " noenhanced\n";
   return "set size ratio -1\nset key off\nset grid front lc rgb '#bbbbbb' lw 0.5\n"
          "set xlabel " +
-         gnuplotQuoted(xl) + " noenhanced\nset ylabel " + gnuplotQuoted(yl) +
-         " noenhanced\nset title " + gnuplotQuoted(title) + " noenhanced\nset cblabel " +
-         gnuplotQuoted(label) +
-         " noenhanced\nset palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 "
+         gnuplotQuoted(xl) + e + "set ylabel " + gnuplotQuoted(yl) + e + "set title " +
+         gnuplotQuoted(title) + e + "set cblabel " + gnuplotQuoted(label) + e +
+         "set palette defined (0 '#313695', 0.25 '#74add1', 0.5 '#ffffbf', 0.75 "
          "'#f46d43', 1 '#a50026')\n" +
          (range[0] < range[1] ? fmt::format("set cbrange [{}:{}]\n", range[0], range[1])
                               : std::string());
@@ -86,7 +128,10 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
   if (g.dimensions() != 2) throw Error("contour map: needs a 2-D grid (rectangle or circle)");
   if (c < 0 || c >= grid.channels) throw Error(fmt::format("contour map: no channel {}", c));
   int defined = 0;
-  for (int i = 0; i < g.size(); ++i) defined += std::isfinite(grid.at(i, c)) ? 1 : 0;
+  double lo = std::numeric_limits<double>::infinity(), hi = -lo;
+  for (int i = 0; i < g.size(); ++i)
+    if (const double v = grid.at(i, c); std::isfinite(v))
+      ++defined, lo = std::min(lo, v), hi = std::max(hi, v);
   if (defined == 0)
     throw Error(
         fmt::format("contour map: '{}' is defined at no grid point, so there is nothing to "
@@ -96,6 +141,11 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
                     stem, stem));
   // Matrix data (gnuplot "nonuniform matrix" is not needed: the grid is uniform), mm on the axes.
   const std::string dat = stem + ".dat", gp = stem + ".gp", exits = stem + ".exits.dat";
+  struct ExitLabel {
+    double x, y;
+    std::string name;
+  };
+  std::vector<ExitLabel> exitLabels;
   {
     std::ofstream out(dat);
     if (!out) throw Error("contour map: cannot write " + dat);
@@ -118,7 +168,8 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
         const Block& b = model.blocks()[static_cast<size_t>(cb.exit.block)];
         e += b.guide.position(b.home);
       }
-      ex << e.x() * 1e3 << ' ' << e.y() * 1e3 << ' ' << gnuplotQuoted(cb.name) << '\n';
+      ex << e.x() * 1e3 << ' ' << e.y() * 1e3 << '\n';
+      exitLabels.push_back({e.x() * 1e3, e.y() * 1e3, cb.name});
     }
   }
   const bool angular =
@@ -137,6 +188,14 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     << "set table " << gnuplotQuoted(stem + ".contours.dat") << "\nsplot " << gnuplotQuoted(dat)
     << " using 1:2:3 with lines\nunset table\n"
     << "unset contour\n";
+  // A level outside the values has no line (and gets no legend entry).
+  const bool highlight = std::isfinite(o.highlight) && lo < o.highlight && o.highlight < hi;
+  const std::string high = stem + ".highlight.dat";
+  if (highlight)  // the one level on its own, drawn thick and named in the legend
+    s << "set contour base\nset cntrparam levels discrete " << fmt::format("{:.9g}", o.highlight)
+      << "\nset table " << gnuplotQuoted(high) << "\nsplot " << gnuplotQuoted(dat)
+      << " using 1:2:3 with lines\nunset table\nunset contour\n"
+      << "set key below box opaque font ',9'\n";
   if (o.reference_radius > 0)
     s << "set object 1 circle at " << o.reference_centre[0] * 1e3 << ","
       << o.reference_centre[1] * 1e3 << " size " << o.reference_radius * 1e3
@@ -145,24 +204,67 @@ void contourMap(const RobotModel& model, const GridResult& grid, int c, const st
     s << "set object 2 rectangle from " << o.rectangle[0] * 1e3 << "," << o.rectangle[2] * 1e3
       << " to " << o.rectangle[1] * 1e3 << "," << o.rectangle[3] * 1e3
       << " front fs empty border lc rgb 'black' dt 3 lw 1.2\n";
-  s << "set xrange [" << g.coordinate(0, 0) * 1e3 << ":" << g.coordinate(0, g.points[0] - 1) * 1e3
-    << "]\n"
-    << "set yrange [" << g.coordinate(1, 0) * 1e3 << ":" << g.coordinate(1, g.points[1] - 1) * 1e3
-    << "]\n"
+  const double x0 = g.coordinate(0, 0) * 1e3, x1 = g.coordinate(0, g.points[0] - 1) * 1e3;
+  const double y0 = g.coordinate(1, 0) * 1e3, y1 = g.coordinate(1, g.points[1] - 1) * 1e3;
+  // Exit names inside the frame, beside their point on the side toward the centre (never over
+  // the point, never off the plot at a corner), on an opaque box over the contour labels.
+  s << "set style textbox opaque noborder margins 1,1\n";
+  int tag = 10;
+  for (const ExitLabel& e : exitLabels) s << insideLabel(tag++, e.name, e.x, e.y, {x0, x1, y0, y1});
+  s << "set xrange [" << x0 << ":" << x1 << "]\n"
+    << "set yrange [" << y0 << ":" << y1 << "]\n"
     << "set offsets 0,0,0,0\n"
-    << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image, "
-    << gnuplotQuoted(stem + ".contours.dat") << " using 1:2 with lines lc rgb 'black' lw 1, "
+    << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image notitle, "
     << gnuplotQuoted(stem + ".contours.dat")
-    << " using 1:2:3 every 60 with labels font ',7' textcolor rgb 'black', " << gnuplotQuoted(exits)
-    << " using 1:2 with points pt 7 ps 1.2 lc rgb 'black', " << gnuplotQuoted(exits)
-    << " using 1:2:3 with labels offset 1.2,0.8 font ',8' noenhanced\n";
+    << " using 1:2 with lines lc rgb 'black' lw 1 notitle, "
+    << gnuplotQuoted(stem + ".contours.dat")
+    << " using 1:2:3 every 60::25 with labels font ',7' textcolor rgb 'black' notitle, "
+    << gnuplotQuoted(exits) << " using 1:2 with points pt 7 ps 1.2 lc rgb 'black' notitle";
+  if (highlight)
+    s << ", " << gnuplotQuoted(high) << " using 1:2 with lines lw 3.5 lc rgb '#7a0177' title "
+      << gnuplotQuoted(o.highlight_label) << " noenhanced";
+  s << "\n";
   s.close();
-  renderGnuplot("contour map", gp, stem, 900, 800, {dat, exits, stem + ".contours.dat"});
+  renderGnuplot("contour map", gp, stem, 900, 800, {dat, exits, stem + ".contours.dat", high});
 }
 
 }  // namespace cablekit::cli
 
 namespace cablekit::cli {
+
+namespace {
+
+const std::array<const char*, 6> kColours{"#1f4e9c", "#c0392b", "#2e8b57",
+                                          "#8e44ad", "#d35400", "#555555"};
+
+/// The gnuplot plot style of a LineSeries style in colour c.
+std::string seriesStyle(const std::string& style, const char* c) {
+  if (style == "points") return fmt::format("with points pt 6 ps 2.5 lw 2 lc rgb '{}'", c);
+  if (style == "asterisk") return fmt::format("with points pt 3 ps 2.5 lw 2 lc rgb '{}'", c);
+  if (style == "dashed") return fmt::format("with lines dt 2 lw 2 lc rgb '{}'", c);
+  if (style == "boxes") return fmt::format("with boxes fs transparent solid 0.5 lc rgb '{}'", c);
+  return fmt::format("with lines lw 2 lc rgb '{}'", c);
+}
+
+/// " enhanced" or " noenhanced", as the option asks.
+const char* textMode(bool enhanced) {
+  return enhanced ? " enhanced" : " noenhanced";
+}
+
+/// A number for a data file: NaN as gnuplot reads it (a gap in a line).
+std::string datum(double v) {
+  return std::isfinite(v) ? fmt::format("{:.9g}", v) : "NaN";
+}
+
+/// Title and axis labels of a line plot.
+std::string lineHeader(const LinePlotOptions& o) {
+  const char* e = textMode(o.enhanced);
+  return "set grid lc rgb '#bbbbbb' lw 0.5\nset xlabel " + gnuplotQuoted(o.xlabel) + e +
+         "\nset ylabel " + gnuplotQuoted(o.ylabel) + e + "\nset title " + gnuplotQuoted(o.title) +
+         e + "\n";
+}
+
+}  // namespace
 
 void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
               const LinePlotOptions& o) {
@@ -178,42 +280,92 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
     if (!out) throw Error("line plot: cannot write " + dat);
     for (const LineSeries& l : series) {
       out << "# " << l.title << '\n';
-      for (size_t i = 0; i < l.x.size(); ++i)
-        out << fmt::format("{:.9g} ", l.x[i])
-            << (std::isfinite(l.y[i]) ? fmt::format("{:.9g}", l.y[i]) : std::string("NaN")) << '\n';
+      for (size_t i = 0; i < l.x.size(); ++i) out << datum(l.x[i]) << ' ' << datum(l.y[i]) << '\n';
       out << "\n\n";
     }
   }
   std::ofstream s(gp);
-  s << "set key " << o.key << " box opaque\nset grid lc rgb '#bbbbbb' lw 0.5\n"
-    << "set xlabel " << gnuplotQuoted(o.xlabel) << " noenhanced\n"
-    << "set ylabel " << gnuplotQuoted(o.ylabel) << " noenhanced\n"
-    << "set title " << gnuplotQuoted(o.title) << " noenhanced\n";
+  s << "set key " << o.key << " box opaque\n" << lineHeader(o);
+  if (o.equal_aspect) s << "set size ratio -1\n";
   if (o.xrange[0] != o.xrange[1]) s << "set xrange [" << o.xrange[0] << ":" << o.xrange[1] << "]\n";
-  if (o.yrange[0] != o.yrange[1]) s << "set yrange [" << o.yrange[0] << ":" << o.yrange[1] << "]\n";
-  const std::array<const char*, 6> colours{"#1f4e9c", "#c0392b", "#2e8b57",
-                                           "#8e44ad", "#d35400", "#555555"};
+  if (o.yrange[0] != o.yrange[1])
+    s << "set yrange [" << o.yrange[0] << ":" << o.yrange[1] << "]\n";
+  else  // no curve on the frame line (a tension at its bound stays visible)
+    s << "set offsets 0, 0, graph 0.05, graph 0.05\n";
   s << "plot ";
-  for (size_t i = 0; i < series.size(); ++i) {
-    const LineSeries& l = series[i];
-    const char* c = colours[i % colours.size()];
-    std::string style;
-    if (l.style == "points")
-      style = fmt::format("with points pt 6 ps 2.5 lw 2 lc rgb '{}'", c);
-    else if (l.style == "asterisk")
-      style = fmt::format("with points pt 3 ps 2.5 lw 2 lc rgb '{}'", c);
-    else if (l.style == "dashed")
-      style = fmt::format("with lines dt 2 lw 2 lc rgb '{}'", c);
-    else if (l.style == "boxes")
-      style = fmt::format("with boxes fs transparent solid 0.5 lc rgb '{}'", c);
-    else
-      style = fmt::format("with lines lw 2 lc rgb '{}'", c);
-    s << (i ? ", " : "") << gnuplotQuoted(dat) << " index " << i << " using 1:2 " << style
-      << " title " << gnuplotQuoted(l.title) << " noenhanced";
-  }
+  for (size_t i = 0; i < series.size(); ++i)
+    s << (i ? ", " : "") << gnuplotQuoted(dat) << " index " << i << " using 1:2 "
+      << seriesStyle(series[i].style, kColours[i % kColours.size()]) << " title "
+      << gnuplotQuoted(series[i].title) << textMode(o.enhanced);
   s << "\n";
   s.close();
   renderGnuplot("line plot", gp, stem, 900, 650, {dat});
+}
+
+void pathPlot(const std::vector<PathSeries>& all, int dims, const std::array<std::string, 3>& names,
+              const std::string& stem, const LinePlotOptions& o) {
+  std::vector<PathSeries> series;  // the paths with points (an empty block would shift "index")
+  for (const PathSeries& p : all)
+    if (!p.p.empty()) series.push_back(p);
+  if (series.empty()) throw Error("path plot: no points to draw");
+  if (dims != 3) {
+    std::vector<LineSeries> ls;
+    for (const PathSeries& p : series) {
+      LineSeries l{p.title, {}, {}, p.style};
+      for (const auto& q : p.p) l.x.push_back(q[0] * 1e3), l.y.push_back(q[1] * 1e3);
+      ls.push_back(std::move(l));
+    }
+    LinePlotOptions lo = o;
+    lo.xlabel = names[0] + " [mm]", lo.ylabel = names[1] + " [mm]";
+    lo.key = "outside right top";  // beside the path, not over it
+    lo.equal_aspect = true;
+    linePlot(ls, stem, lo);
+    return;
+  }
+  // Three projections on one scale: each panel spans the same length (at least 20 mm).
+  std::array<double, 3> lo{1e300, 1e300, 1e300}, hi{-1e300, -1e300, -1e300};
+  const std::string dat = stem + ".dat", gp = stem + ".gp";
+  {
+    std::ofstream out(dat);
+    if (!out) throw Error("path plot: cannot write " + dat);
+    for (const PathSeries& p : series) {
+      out << "# " << p.title << '\n';
+      for (const auto& q : p.p) {
+        for (size_t c = 0; c < 3; ++c) {
+          lo[c] = std::min(lo[c], q[c] * 1e3), hi[c] = std::max(hi[c], q[c] * 1e3);
+          out << (c ? " " : "") << datum(q[c] * 1e3);
+        }
+        out << '\n';
+      }
+      out << "\n\n";
+    }
+  }
+  double span = 20;
+  for (size_t c = 0; c < 3; ++c) span = std::max(span, 1.15 * (hi[c] - lo[c]));
+  auto range = [&](size_t c) {
+    const double m = 0.5 * (lo[c] + hi[c]);
+    return fmt::format("[{:.6g}:{:.6g}]", m - span / 2, m + span / 2);
+  };
+  std::ofstream s(gp);
+  const char* e = textMode(o.enhanced);
+  s << "set grid lc rgb '#bbbbbb' lw 0.5\nset multiplot layout 1,3 title " << gnuplotQuoted(o.title)
+    << e << "\nset size ratio -1\n";
+  const size_t pairs[3][2] = {{0, 1}, {0, 2}, {1, 2}};
+  for (size_t k = 0; k < 3; ++k) {
+    const size_t a = pairs[k][0], b = pairs[k][1];
+    s << (k == 0 ? "set key top left box opaque font ',9'\n" : "set key off\n") << "set xlabel "
+      << gnuplotQuoted(names[a] + " [mm]") << e << "\nset ylabel "
+      << gnuplotQuoted(names[b] + " [mm]") << e << "\nset xrange " << range(a) << "\nset yrange "
+      << range(b) << "\nplot ";
+    for (size_t i = 0; i < series.size(); ++i)
+      s << (i ? ", " : "") << gnuplotQuoted(dat) << " index " << i << " using " << a + 1 << ":"
+        << b + 1 << " " << seriesStyle(series[i].style, kColours[i % kColours.size()]) << " title "
+        << gnuplotQuoted(series[i].title) << e;
+    s << "\n";
+  }
+  s << "unset multiplot\n";
+  s.close();
+  renderGnuplot("path plot", gp, stem, 1500, 600, {dat});
 }
 
 namespace {
@@ -263,7 +415,7 @@ void valueMap(const std::vector<double>& x, const std::vector<double>& y,
     }
   }
   std::ofstream s(gp);
-  s << colourMapHeader(o.xlabel, o.ylabel, o.title, o.label, o.colour_range)
+  s << colourMapHeader(o.xlabel, o.ylabel, o.title, o.label, o.colour_range, o.enhanced)
     << fmt::format("set xrange [{}:{}]\nset yrange [{}:{}]\n", xs.front() - dx / 2,
                    xs.back() + dx / 2, ys.front() - dy / 2, ys.back() + dy / 2)
     << "plot " << gnuplotQuoted(dat) << " using 1:2:3 with image\n";

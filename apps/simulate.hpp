@@ -138,6 +138,10 @@ class SimController {
   std::vector<PoseVisit> events_;
 };
 
+/// A figure's title naming the robot and the exercise, e.g. "ennaiem, ennaiem_figure8: cable
+/// tensions".
+std::string runTitle(const RobotModel& model, const std::string& exercise, const std::string& what);
+
 /// Default exercise of a controller when --exercise is not given (empty: --exercise required).
 std::string defaultExercise(const std::string& controller);
 

@@ -35,6 +35,11 @@ std::string defaultExercise(const std::string& controller) {
   return "";
 }
 
+std::string runTitle(const RobotModel& model, const std::string& exercise,
+                     const std::string& what) {
+  return fmt::format("{}, {}: {}", model.name(), exercise, what);
+}
+
 Trajectory builtinControllerExercise(const std::string& name) {
   if (name == "wall_5_7") return WallExperiment{}.path();
   return {};
@@ -440,21 +445,52 @@ class TunnelSim final : public ForceSim {
   std::vector<std::string> plots(const std::string& stem, const std::vector<double>& t,
                                  const std::vector<Pose>& simulated,
                                  const std::vector<double>& extra) const override {
-    (void)simulated;  // the path is in stem_path
     LineSeries out{"outside the tunnel", {}, {}, "lines"}, F{"field force", {}, {}, "lines"};
     for (size_t k = 0; k < t.size(); ++k) {
       out.x.push_back(t[k]), out.y.push_back(extra[k * 5 + 2] * 1e3);
       F.x.push_back(t[k]), F.y.push_back(std::hypot(extra[k * 5 + 3], extra[k * 5 + 4]));
     }
     LinePlotOptions o;
-    o.title = "distance outside the tunnel";
-    o.xlabel = "t (s)";
-    o.ylabel = "d (mm)";
+    o.title = runTitle(s_.model, s_.exercise_name, "distance outside the tunnel");
+    o.xlabel = "t [s]";
+    o.ylabel = "d [mm]";
     linePlot({out}, stem + "_tunnel", o);
-    o.title = "tunnel force on the hand";
-    o.ylabel = "|F| (N)";
+    o.title = runTitle(s_.model, s_.exercise_name, "tunnel force on the hand");
+    o.ylabel = "|F| [N]";
     linePlot({F}, stem + "_force", o);
-    return {stem + "_tunnel.png", stem + "_tunnel.svg", stem + "_force.png", stem + "_force.svg"};
+    // The tunnel of each task, as it starts where the end-effector is when the task begins: the
+    // start and end circles of radius r and their common tangents; the targets; the path.
+    const double r = ctl_.tunnel().parameters().r, nan = std::nan("");
+    PathSeries tube{fmt::format("tunnel (r = {} mm)", num(r * 1e3)), {}, "dashed"};
+    PathSeries goal{"targets", {}, "points"}, path{"end-effector (simulated)", {}, "lines"};
+    for (const Pose& x : simulated) path.p.push_back({x[0], x[1], 0});
+    int task = -1;
+    for (size_t k = 0; k < t.size(); ++k) {
+      const int now = static_cast<int>(extra[k * 5]);
+      if (now == task || now < 0 || now >= static_cast<int>(targets_.size())) continue;
+      task = now;
+      const Vec2 a = task == 0 && has_start_ ? start_ : Vec2(simulated[k][0], simulated[k][1]);
+      const Vec2 b = targets_[static_cast<size_t>(task)];
+      goal.p.push_back({b.x(), b.y(), 0});
+      for (const Vec2& c : {a, b}) {
+        for (int i = 0; i <= 72; ++i) {
+          const double phi = 2 * std::numbers::pi * i / 72;
+          tube.p.push_back({c.x() + r * std::cos(phi), c.y() + r * std::sin(phi), 0});
+        }
+        tube.p.push_back({nan, nan, nan});
+      }
+      if ((b - a).norm() > 0) {
+        const Vec2 u = (b - a).normalized(), n(-u.y(), u.x());
+        for (double side : {-1.0, 1.0}) {
+          const Vec2 p = a + side * r * n, q = b + side * r * n;
+          tube.p.insert(tube.p.end(), {{p.x(), p.y(), 0}, {q.x(), q.y(), 0}, {nan, nan, nan}});
+        }
+      }
+    }
+    o.title = runTitle(s_.model, s_.exercise_name, "path, tunnels and targets");
+    pathPlot({tube, goal, path}, 2, {"x", "y", "z"}, stem + "_tunnel_path", o);
+    return {stem + "_tunnel.png", stem + "_tunnel.svg",      stem + "_force.png",
+            stem + "_force.svg",  stem + "_tunnel_path.png", stem + "_tunnel_path.svg"};
   }
 
  protected:
@@ -586,39 +622,38 @@ class WallSim final : public ForceSim {
                                  const std::vector<Pose>& simulated,
                                  const std::vector<double>& extra) const override {
     // Path with the wall's boundary line, over the span of the path.
-    LineSeries path{"end-effector", {}, {}, "lines"}, line{"wall boundary", {}, {}, "dashed"};
-    LineSeries err{"angle(F) - angle(F_id)", {}, {}, "lines"};
-    LineSeries fid{"|F_id| (wall)", {}, {}, "dashed"}, fa{"|F| (applied)", {}, {}, "lines"};
+    PathSeries path{"reference path", {}, "dashed"}, sim{"end-effector (simulated)", {}, "lines"};
+    PathSeries line{"wall boundary", {}, "lines"};
+    LineSeries err{"angle(F) - angle(F_{id})", {}, {}, "lines"};
+    LineSeries fid{"|F_{id}| (wall)", {}, {}, "dashed"}, fa{"|F| (applied)", {}, {}, "lines"};
     const size_t m = 8;
     for (size_t k = 0; k < t.size(); ++k) {
-      err.x.push_back(t[k]), err.y.push_back(extra[k * m + 5] / kDeg);
-      fid.x.push_back(t[k]), fid.y.push_back(std::hypot(extra[k * m + 1], extra[k * m + 2]));
+      // Below kMinForce the ideal force has no direction: a gap, not a zero error.
+      const double ideal = std::hypot(extra[k * m + 1], extra[k * m + 2]);
+      err.x.push_back(t[k]),
+          err.y.push_back(ideal > kMinForce ? extra[k * m + 5] / kDeg : std::nan(""));
+      fid.x.push_back(t[k]), fid.y.push_back(ideal);
       fa.x.push_back(t[k]), fa.y.push_back(std::hypot(extra[k * m + 3], extra[k * m + 4]));
     }
-    for (int k = 0; k < s_.exercise.size(); ++k) {
-      path.x.push_back(s_.exercise.poses()(0, k) * 1e3);
-      path.y.push_back(s_.exercise.poses()(1, k) * 1e3);
-    }
-    path.title = "reference path";
-    path.style = "dashed";
-    LineSeries sim{"end-effector (simulated)", {}, {}, "lines"};
-    for (const Pose& x : simulated) sim.x.push_back(x[0] * 1e3), sim.y.push_back(x[1] * 1e3);
+    for (int k = 0; k < s_.exercise.size(); ++k)
+      path.p.push_back({s_.exercise.poses()(0, k), s_.exercise.poses()(1, k), 0});
+    for (const Pose& x : simulated) sim.p.push_back({x[0], x[1], 0});
     const Vec2 dir(std::cos(ex_.wall.angle), std::sin(ex_.wall.angle));
-    for (double s : {-60.0, 60.0}) {
-      line.x.push_back(ex_.wall.point.x() * 1e3 + s * dir.x());
-      line.y.push_back(ex_.wall.point.y() * 1e3 + s * dir.y());
-    }
+    for (double s : {-0.06, 0.06})
+      line.p.push_back({ex_.wall.point.x() + s * dir.x(), ex_.wall.point.y() + s * dir.y(), 0});
     LinePlotOptions o;
-    o.title = "path and virtual wall (wall on the solid side of the line)";
-    o.xlabel = "x (mm)";
-    o.ylabel = "y (mm)";
-    linePlot({path, sim, line}, stem + "_wall", o);
-    o.title = "direction error of the applied force";
-    o.xlabel = "t (s)";
-    o.ylabel = "error (deg)";
+    o.title = runTitle(s_.model, s_.exercise_name,
+                       fmt::format("path and virtual wall at {} deg", num(ex_.wall.angle / kDeg)));
+    pathPlot({path, sim, line}, 2, {"x", "y", "z"}, stem + "_wall", o);
+    o.title = enhancedLiteral(
+        runTitle(s_.model, s_.exercise_name, "direction error of the applied force"));
+    o.xlabel = "t [s]";
+    o.ylabel = "error [deg]";
+    o.enhanced = true;
     linePlot({err}, stem + "_force_angle", o);
-    o.title = "wall force: requested and applied";
-    o.ylabel = "|F| (N)";
+    o.title =
+        enhancedLiteral(runTitle(s_.model, s_.exercise_name, "wall force: requested and applied"));
+    o.ylabel = "|F| [N]";
     linePlot({fid, fa}, stem + "_force", o);
     return {stem + "_wall.png",        stem + "_wall.svg",  stem + "_force_angle.png",
             stem + "_force_angle.svg", stem + "_force.png", stem + "_force.svg"};
