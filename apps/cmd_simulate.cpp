@@ -36,6 +36,7 @@
 #include "cablekit_json/results.hpp"
 #include "commands.hpp"
 #include "common.hpp"
+#include "drawing.hpp"
 #include "format.hpp"
 #include "plot.hpp"
 #include "simulate.hpp"
@@ -356,6 +357,11 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
     for (const auto& f : ctl->plots(a.out, plot.t, plot.simulated, plot.extra)) files.push_back(f);
   }
+  if (!a.animate.empty() && rec.rows() > 0) {
+    animateRobot(model, recordAnimation(model, rec),
+                 runTitle(model, exName, a.controller + " controller"), a.animate);
+    files.push_back(a.animate + ".gif");
+  }
   const bool ok = status == SimulatorStatus::Ok && ctlOk;
 
   if (a.robot.json) {
@@ -454,6 +460,8 @@ void addSimulateCommands(CLI::App& app, int& rc) {
                 "cable damping time (s; default 0.04 where the physics step allows it)");
   c->add_option("--friction", a->friction, "viscous winch friction (N m s/rad; default 1e-4)");
   c->add_option("--out", a->out, "write STEM.csv and STEM_{path,errors,tensions,...}.{png,svg}");
+  c->add_option("--animate", a->animate,
+                "write STEM.gif: the robot moving through the run (real time, at most 25 fps)");
   // Hand.
   c->add_option("--hand", a->hand,
                 "patient's hand: none, spring, push, hold, follow (default: follow for wall, "

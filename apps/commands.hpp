@@ -24,5 +24,7 @@ void addSimulateCommands(CLI::App& app, int& rc);
 void addRunCommands(CLI::App& app, int& rc);
 /// import caspr, import wirex (cmd_import.cpp).
 void addImportCommands(CLI::App& app, int& rc);
+/// draw (cmd_draw.cpp).
+void addDrawCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -123,6 +123,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addSimulateCommands(app, rc);
   cablekit::cli::addRunCommands(app, rc);
   cablekit::cli::addImportCommands(app, rc);
+  cablekit::cli::addDrawCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {

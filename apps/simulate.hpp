@@ -40,6 +40,7 @@ struct SimulateArgs {
   /// (N m s/rad); unset: plantOptions() (40 ms capped by the stiffest mode, 1e-4).
   double cable_damping = kUnset, friction = kUnset;
   std::string out;
+  std::string animate;  ///< --animate STEM: STEM.gif of the run.
   // Hand.
   std::string hand;  ///< Empty: follow for wall, none otherwise.
   double hand_start = 1.0, hand_end = 2.0, hand_force = 5.0;
