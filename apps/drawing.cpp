@@ -214,7 +214,7 @@ std::string sceneScript(const RobotModel& m, const Scene& sc,
     return fmt::format("set {}range [{:.6g}:{:.6g}]\n", axis, mid - span / 2, mid + span / 2);
   };
   if (isPlanar(m.motion())) {
-    s << "set title " << gnuplotQuoted(title) << " noenhanced\nset size ratio -1\n"
+    s << "set title " << gnuplotQuoted(title) << " noenhanced\nset size ratio -1\nset bmargin 7\n"
       << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\n"
       << range('x', 0, b[0][1] - b[0][0]) << range('y', 1, b[1][1] - b[1][0]);
     for (size_t i = 0; i < sc.exits.size(); ++i)
@@ -294,9 +294,13 @@ Animation recordAnimation(const RobotModel& model, const SessionRecord& rec, dou
   a.delay_cs = std::max(static_cast<int>(std::ceil(100.0 / fps - 1e-9)),
                         static_cast<int>(std::ceil(100.0 * span / std::max(max_frames - 1, 1))));
   const double step = a.delay_cs / 100.0;
+  const int n = std::min(max_frames, static_cast<int>(std::floor(span / step + 0.5)) + 1);
   long k = 0;
-  for (int i = 0; i < max_frames && t0 + i * step <= t0 + span + 1e-9; ++i) {
-    while (k + 1 < rec.rows() && rec.at(k + 1, *t, 0) <= t0 + i * step + 1e-9) ++k;
+  for (int i = 0; i < n; ++i) {  // the row nearest each frame's time
+    const double ti = t0 + i * step;
+    while (k + 1 < rec.rows() &&
+           std::abs(rec.at(k + 1, *t, 0) - ti) <= std::abs(rec.at(k, *t, 0) - ti))
+      ++k;
     RobotState s;
     s.t = rec.at(k, *t, 0);
     s.pose = rec.pose(k, *x);
