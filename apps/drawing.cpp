@@ -215,6 +215,7 @@ std::string sceneScript(const RobotModel& m, const Scene& sc,
   };
   if (isPlanar(m.motion())) {
     s << "set title " << gnuplotQuoted(title) << " noenhanced\nset size ratio -1\nset bmargin 7\n"
+      << "set key below horizontal maxrows 2 box opaque font ',9'\n"
       << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\n"
       << range('x', 0, b[0][1] - b[0][0]) << range('y', 1, b[1][1] - b[1][0]);
     for (size_t i = 0; i < sc.exits.size(); ++i)
@@ -229,7 +230,7 @@ std::string sceneScript(const RobotModel& m, const Scene& sc,
   for (size_t c = 0; c < 3; ++c) span = std::max(span, b[c][1] - b[c][0]);
   s << "set multiplot layout 2,2 title " << gnuplotQuoted(title) << " noenhanced\n"
     << "set size noratio\nset view 62,32\nset view equal xyz\nset xyplane 0\n"
-    << "set key at screen 0.01,0.97 left top box opaque font ',8'\n"
+    << "set key at screen 0.01,0.97 left top vertical maxrows auto box opaque font ',8'\n"
     << "set colorbox user origin screen 0.455,0.56 size screen 0.015,0.34\n"
     << "set xlabel 'x [mm]'\nset ylabel 'y [mm]'\nset zlabel 'z [mm]' rotate parallel\n"
     << range('x', 0, b[0][1] - b[0][0]) << range('y', 1, b[1][1] - b[1][0])
@@ -256,8 +257,7 @@ std::string sceneScript(const RobotModel& m, const Scene& sc,
 /// Settings every drawing shares: the tension palette and its range (the cables' limits).
 std::string header(const RobotModel& m, bool coloured) {
   std::string h =
-      "set grid lc rgb '#dddddd' lw 0.5\nset key below maxrows 2 box opaque "
-      "font ',9'\nset style textbox opaque noborder margins 1,1\n";
+      "set grid lc rgb '#dddddd' lw 0.5\nset style textbox opaque noborder margins 1,1\n";
   if (coloured) {
     double lo = 1e300, hi = -1e300;
     for (const Cable& c : m.cables()) lo = std::min(lo, c.f_min), hi = std::max(hi, c.f_max);

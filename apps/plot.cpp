@@ -51,7 +51,8 @@ void runGnuplot(const std::string& what, const std::string& gp,
     outputs += (outputs.empty() ? "" : " or ") + file;
   }
   const std::string log = gp + ".log";
-  const int rc = std::system((cmd + " 2>" + gnuplotQuoted(log)).c_str());
+  // Every run's messages in the log (a bare "a && b 2>log" would redirect only b's).
+  const int rc = std::system(("{ " + cmd + "; } 2>" + gnuplotQuoted(log)).c_str());
   if (rc != 0) {
     // No half-drawn figures: gnuplot creates its output before it fails.
     std::error_code ec;
@@ -284,12 +285,18 @@ void linePlot(const std::vector<LineSeries>& series, const std::string& stem,
       out << "\n\n";
     }
   }
+  bool anyValue = false;  // gnuplot cannot autoscale an axis without one defined point
+  for (const LineSeries& l : series)
+    anyValue =
+        anyValue || std::any_of(l.y.begin(), l.y.end(), [](double v) { return std::isfinite(v); });
   std::ofstream s(gp);
   s << "set key " << o.key << " box opaque\n" << lineHeader(o);
   if (o.equal_aspect) s << "set size ratio -1\n";
   if (o.xrange[0] != o.xrange[1]) s << "set xrange [" << o.xrange[0] << ":" << o.xrange[1] << "]\n";
   if (o.yrange[0] != o.yrange[1])
     s << "set yrange [" << o.yrange[0] << ":" << o.yrange[1] << "]\n";
+  else if (!anyValue)  // nothing defined (e.g. no force with a direction yet): an empty frame
+    s << "set yrange [-1:1]\n";
   else  // no curve on the frame line (a tension at its bound stays visible)
     s << "set offsets 0, 0, graph 0.05, graph 0.05\n";
   s << "plot ";
