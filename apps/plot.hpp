@@ -38,8 +38,8 @@ std::string enhancedLiteral(const std::string& s);
 bool keepPlotScripts();
 
 /// Runs the gnuplot script gp twice, for `stem`.png and `stem`.svg at width x height pixels; on
-/// success removes gp, its log and the scratch files, on failure throws cablekit::Error naming
-/// `what` and the log (then kept).
+/// success removes gp, its log and the scratch files (see runGnuplot), on failure throws
+/// cablekit::Error naming `what` and the log (then kept).
 void renderGnuplot(const std::string& what, const std::string& gp, const std::string& stem,
                    int width, int height, const std::vector<std::string>& scratch);
 
