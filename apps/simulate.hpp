@@ -45,6 +45,7 @@ struct SimulateArgs {
   /// diagonal for controllers that leave the hand free (tunnel, wall).
   double max_error_mm = kUnset;
   double max_angle_error = 30.0;  ///< Verdict: orientation error beyond it (deg).
+  std::string animate;            ///< --animate STEM: STEM.gif of the run.
   // Hand.
   std::string hand;  ///< Empty: follow for wall, none otherwise.
   double hand_start = 1.0, hand_end = 2.0, hand_force = 5.0;
@@ -148,6 +149,10 @@ class SimController {
  protected:
   std::vector<PoseVisit> events_;
 };
+
+/// A figure's title naming the robot and the exercise, e.g. "ennaiem, ennaiem_figure8: cable
+/// tensions".
+std::string runTitle(const RobotModel& model, const std::string& exercise, const std::string& what);
 
 /// Default exercise of a controller when --exercise is not given (empty: --exercise required).
 std::string defaultExercise(const std::string& controller);
