@@ -5,24 +5,12 @@
 
 #include <string>
 
-#include "cablekit/device/can.hpp"
 #include "cablekit/device/socketcan.hpp"
 #include "cablekit/error.hpp"
+#include "canopen_frames.hpp"
 
 using namespace cablekit;
-
-namespace {
-
-CanFrame frame(std::uint16_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<std::uint8_t>(bytes.size());
-  size_t i = 0;
-  for (std::uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
-
-}  // namespace
+using cablekit::testing_frames::frame;
 
 TEST(CanopenFrames, ValidityEqualityAndText) {
   EXPECT_TRUE(frame(0x7FF, {}).valid());

@@ -8,19 +8,12 @@
 #include "cablekit/device/canopen.hpp"
 #include "cablekit/device/cia402.hpp"
 #include "cablekit/error.hpp"
+#include "canopen_frames.hpp"
 
 using namespace cablekit;
+using cablekit::testing_frames::frame;
 
 namespace {
-
-CanFrame frame(std::uint16_t id, std::initializer_list<std::uint8_t> bytes) {
-  CanFrame f;
-  f.id = id;
-  f.dlc = static_cast<std::uint8_t>(bytes.size());
-  size_t i = 0;
-  for (std::uint8_t b : bytes) f.data[i++] = b;
-  return f;
-}
 
 /// A master on a bus with one test port that stands for the nodes.
 struct Rig {
