@@ -26,6 +26,7 @@
 #include "format.hpp"
 #include "mpi.hpp"
 #include "plot.hpp"
+#include "progress.hpp"
 
 namespace cablekit::cli {
 namespace {
@@ -572,19 +573,22 @@ int cmdTask(const TaskArgs& a) {
   oo.checkpoint = a.checkpoint;
   oo.resume = a.resume;
   oo.stop = &g_stop;
-  if (!a.quiet)
-    oo.progress = [](const TaskProgress& p) {
-      fmt::print(stderr,
-                 "gen {:>4}/{:<4} evals {:>7}  best {:.5f}  mean {:.4g}  feasible {:>3.0f}%{}  "
-                 "{:.1f} s\n",
-                 p.generation, p.generations, p.evaluations, p.best, p.mean,
-                 100 * p.feasible_fraction,
-                 p.front_size ? fmt::format("  front {}", p.front_size) : std::string(), p.seconds);
+  // Progress (docs/cli.md): the generations done, with the best and the feasible share.
+  const int rank = mpiRankSize().first;
+  const bool silent = a.quiet || rank != 0;
+  auto taskProgress = [](Progress& bar) {
+    return [&bar](const TaskProgress& p) {
+      bar.update(p.generations > 0 ? static_cast<double>(p.generation) / p.generations : 0.0,
+                 fmt::format("gen {}/{}  evals {}  best {:.5f}  feasible {:.0f} %{}", p.generation,
+                             p.generations, p.evaluations, p.best, 100 * p.feasible_fraction,
+                             p.front_size ? fmt::format("  front {}", p.front_size) : ""));
     };
+  };
+  Progress optimiser(fmt::format("design task ({})", a.algorithm), silent);
+  oo.progress = taskProgress(optimiser);
   // --mpi: every rank runs the same algorithm with the same seed; each batch of designs is split
   // across the ranks and every rank gets all the fitness values, so all stay in step. Rank 0
   // alone reports, checkpoints and writes.
-  const int rank = mpiRankSize().first;
   MpiShareTime mpiTime;
   long long batches = 0;
   if (a.mpi) {
@@ -647,6 +651,7 @@ int cmdTask(const TaskArgs& a) {
     j["evaluated"] = a.evaluate;
   } else {
     run = optimizeTask(ev, oo);
+    optimiser.done(run.status == TaskOptimizeStatus::Finished ? "" : "stopped");
     best = run.best;
     be = run.evaluation;
     j["algorithm"] = toString(oo.algorithm);
@@ -670,8 +675,10 @@ int cmdTask(const TaskArgs& a) {
     po.algorithm = TaskAlgorithm::NSGA2;
     po.population = (oo.population + 3) / 4 * 4;
     po.checkpoint.clear(), po.resume.clear();
-    if (!a.quiet && rank == 0) fmt::print(stderr, "Pareto front (14): NSGA-II\n");
+    Progress pareto("design task: Pareto front (14), NSGA-II", silent);
+    po.progress = taskProgress(pareto);
     front = optimizeTask(ev, po);
+    pareto.done();
     j["pareto"] = json::array();
     for (int i : front.front)
       j["pareto"].push_back(
@@ -683,9 +690,11 @@ int cmdTask(const TaskArgs& a) {
     TaskOptimizeOptions mo = oo;
     mo.generations = a.map_generations;
     mo.progress = {};
+    Progress bar("design task: weight map (Fig. 8)", silent);
     map = weightMap(ev, a.map_step, mo, [&](int k, int n) {
-      if (!a.quiet && rank == 0) fmt::print(stderr, "weight map: {}/{}\n", k, n);
+      bar.update(n > 0 ? static_cast<double>(k) / n : 0.0, fmt::format("{}/{} weights", k, n));
     });
+    bar.done();
     j["weight_map"] = json::array();
     for (const auto& c : map)
       j["weight_map"].push_back({{"beta", c.weights},
@@ -1000,7 +1009,7 @@ void addDesignCommands(CLI::App& app, int& rc) {
   task->add_option("--population", t->population, "population size (default: the family's, 100)");
   task->add_option("--generations", t->generations, "generations (default: the family's, 200)");
   task->add_option("--threads", t->threads, "evaluation threads (default 0: every core)");
-  task->add_option("--block", t->block, "generations between progress lines and checkpoints (10)");
+  task->add_option("--block", t->block, "generations between checkpoints and progress updates (10)");
   task->add_option("--checkpoint", t->checkpoint,
                    "write the population to this file after every block");
   task->add_option("--resume", t->resume, "continue from a population file of --checkpoint");
@@ -1018,7 +1027,7 @@ void addDesignCommands(CLI::App& app, int& rc) {
   task->add_option("--out", t->out,
                    "directory for design.yaml, report.json/txt, history, Pareto, maps, Fig. 9");
   task->add_flag("--json", t->json, "print one JSON document");
-  task->add_flag("--quiet", t->quiet, "no progress lines on stderr");
+  task->add_flag("--quiet", t->quiet, "no progress on stderr");
   task->add_flag("--mpi", t->mpi,
                  "spread each population over the ranks of mpirun, one thread each unless "
                  "--threads (pso, nsga2; rank 0 reports)");

@@ -17,6 +17,7 @@
 #include "format.hpp"
 #include "mpi.hpp"
 #include "plot.hpp"
+#include "progress.hpp"
 
 namespace cablekit::cli {
 namespace {
@@ -34,8 +35,8 @@ const char* comparisonLabel(const std::string& key) {
 }
 
 int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
-               const std::string& mapsDir, const std::string& orientations, int mapPoints,
-               bool mpi) {
+               const std::string& mapsDir, const std::string& orientations, int mapPoints, bool mpi,
+               bool quiet) {
   if (robots.empty())
     throw Error("compare: give one or more robots, e.g. cablekit compare feriba3 cddr cdhd");
   if (points < 11 || points > 2001)
@@ -46,9 +47,13 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
   if (!orientations.empty()) thetas = parseList(orientations, "--orientations");
   const auto& keys = planarComparisonNames();
   json out = {{"robots", json::object()}};
-  const bool tty = !asJson && !mpi && isatty(fileno(stderr));
   // With --mpi every rank evaluates its share of each grid and rank 0 alone writes and prints.
   const bool root = mpiRankSize().first == 0;
+  // One step per grid: each robot's table grid, then its maps.
+  const double steps =
+      static_cast<double>(robots.size()) * (1 + (mapsDir.empty() ? 0 : thetas.size()));
+  double done = 0;
+  Progress progress("compare", quiet || !root);
   auto grid = [&](const RobotModel& r, const PlanarComparisonSetup& s, int n, double theta,
                   bool reference_only) {
     if (!mpi) return planarComparisonGrid(r, s, n, theta, reference_only);
@@ -67,7 +72,9 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     const RobotModel r = loadRobot(name);
     order.push_back(r.name());
     const PlanarComparisonSetup s = planarComparisonSetup(r);
+    progress.update(done / steps, r.name() + ": Table 2.1 grid");
     const GridResult res = grid(r, s, points, r.home()[2], true);
+    ++done;
     json rj = json::object();
     for (int c = 0; c < 6; ++c) {
       const RegionStatistics st = statistics(res, c);
@@ -86,8 +93,9 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
     if (mapsDir.empty()) continue;
     // Figs 2.6-2.11: the whole square at each orientation, the reference circle drawn.
     for (const double deg : thetas) {
-      if (tty) std::fprintf(stderr, "\rcompare: maps of %s at %+.0f deg   ", r.name().c_str(), deg);
+      progress.update(done / steps, fmt::format("{}: maps at {:+.0f} deg", r.name(), deg));
       const GridResult map = grid(r, s, mapPoints, deg * kDeg, false);
+      ++done;
       if (!root) continue;
       const std::string angle = fmt::format("theta{}{}", deg < 0 ? "m" : "p",
                                             static_cast<int>(std::lround(std::fabs(deg))));
@@ -114,8 +122,9 @@ int cmdCompare(const std::vector<std::string>& robots, int points, bool asJson,
       }
     }
   }
+  progress.update(1.0);
+  progress.done();
   if (!root) return 0;
-  if (tty && !mapsDir.empty()) std::fprintf(stderr, "\n");
   if (asJson) {
     printJson(out);
     return 0;
@@ -152,6 +161,7 @@ struct WorkspaceArgs {
   int points = 101;
   double f_min = std::nan(""), f_max = std::nan(""), above = std::nan("");
   bool mpi = false;
+  bool quiet = false;
 };
 
 int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
@@ -197,17 +207,17 @@ int cmdWorkspace(const RobotArgs& ra, const WorkspaceArgs& a) {
     g.hi = {v[1], v[3], 0};
   }
   if (const std::string e = g.validate(r); !e.empty()) throw Error("workspace: " + e);
-  const bool tty = !ra.json && isatty(fileno(stderr));
+  // The grid reports its own progress; across ranks each rank's share would, so none does.
+  Progress progress("workspace " + r.name(), a.quiet || a.mpi);
   GridOptions opts;
-  if (tty && !a.mpi)
-    opts.progress = [](double d) { std::fprintf(stderr, "\rworkspace: %3.0f %%", 100 * d); };
+  opts.progress = [&progress](double d) { progress.update(d); };
   GridResult res;
   if (a.mpi) {
     if (!evaluateGridAcrossRanks(r, g, {fn->name}, fn->f, res)) return 0;  // rank 0 reports
   } else {
     res = evaluateGrid(r, g, {fn->name}, fn->f, opts);
   }
-  if (tty && !a.mpi) std::fprintf(stderr, "\n");
+  progress.done();
   const RegionStatistics st = statistics(res);
   int inside = 0;
   for (int i = 0; i < g.size(); ++i) inside += g.inside(i);
@@ -331,6 +341,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
   workspace->add_option("--area-above", a->above,
                         "report the area where the index >= this value and draw that contour");
   workspace->add_option("--out", a->out, "write OUT.csv, OUT.png and OUT.svg");
+  workspace->add_flag("--quiet", a->quiet, "no progress on stderr");
   workspace->add_flag(
       "--mpi", a->mpi,
       "split the grid across the ranks of mpirun, one thread each (rank 0 reports)");
@@ -340,7 +351,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
   });
   struct CompareArgs {
     std::vector<std::string> robots;
-    bool json = false, mpi = false;
+    bool json = false, mpi = false, quiet = false;
     int points = 500, map_points = 201;
     std::string maps, orientations;
   };
@@ -358,6 +369,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
                       "theta_e of the maps in deg (default -30,0,30)");
   compare->add_option("--map-points", c->map_points,
                       "grid points per side of the maps (default 201)");
+  compare->add_flag("--quiet", c->quiet, "no progress on stderr");
   compare->add_flag(
       "--mpi", c->mpi,
       "split every grid across the ranks of mpirun, one thread each (rank 0 reports)");
@@ -365,7 +377,7 @@ void addWorkspaceCommands(CLI::App& app, int& rc) {
     const MpiSession mpi(c->mpi);
     rc = mpi.run([&] {
       return cmdCompare(c->robots, c->points, c->json, c->maps, c->orientations, c->map_points,
-                        c->mpi);
+                        c->mpi, c->quiet);
     });
   });
 }
