@@ -188,6 +188,38 @@ class Trajectory:
     def poses(self) -> Array: ...
     def sample(self, times: ArrayLike) -> Tuple[Array, Array, Array]: ...
 
+def simulate(
+    robot: Robot,
+    exercise: "str | Trajectory",
+    controller: str = "joint",
+    duration: float = 0.0,
+    physics_rate: float = 10000.0,
+    control_rate: float = 1000.0,
+    feed_forward: str = "dynamic",
+    bandwidth: float = 25.0,
+    torque_limit: float = 10.0,
+    stiffness: float = 2000.0,
+    damping: float = 0.0,
+    velocity_filter: float = 50.0,
+    scaling: str = "scale_about_base",
+    gravity_compensation: bool = True,
+    cable_damping: Optional[float] = None,
+    friction: Optional[float] = None,
+    max_position_error: float = 0.05,
+    max_orientation_error: float = 0.5235987755982988,
+    check: bool = True,
+) -> Dict[str, Any]:
+    """Follows an exercise (built-in name, file or Trajectory) with a controller (joint:
+    feed-forward + PID per motor; force: operational PD in torque mode) on the simulated robot,
+    as `cablekit simulate` does: a dict with the record (t, reference, simulated, tension), the
+    tracking errors (m, rad), the verdict (ok, findings, notes) and counters.
+
+    Keys: robot, exercise, controller, duration, physics_steps, cable_damping_time,
+    viscous_friction, status, ok; t (n,), reference and simulated (n, dof), tension (n, cables);
+    tracking {position, orientation: {count, mean_absolute, rms, standard_deviation,
+    max_absolute}}; findings and notes [{kind, first_time, cycles, longest, worst, cable?,
+    coordinate?}]; counters {cycles, saturated, faults, first_fault}."""
+
 def import_caspr(
     file: str, cables: str = "", cable_set: str = "", name: str = ""
 ) -> Tuple[Robot, List[str]]: ...

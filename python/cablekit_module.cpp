@@ -9,8 +9,13 @@
 #include <pybind11/stl.h>
 
 #include <chrono>
+#include <cmath>
 #include <limits>
 #include <memory>
+#include <numbers>
+#include <optional>
+#include <span>
+#include <sstream>
 #include <string>
 #include <vector>
 
@@ -362,6 +367,233 @@ TaskEvaluator makeEvaluator(const DesignFamily& family, const std::string& exerc
   for (const auto& c : conditions)
     to.conditions.push_back(parseTaskCondition(c, family.base.motion));
   return TaskEvaluator(family, taskSamples(loadTrajectory(exercise)), to);
+}
+
+// ---------------------------------------------------------------------------------------------
+// simulate: an exercise followed by a library controller on the simulated robot, the pieces
+// `cablekit simulate` puts together (apps/cmd_simulate.cpp, whose defaults these are): the plant
+// of plantOptions on a RunnerBackend with ideal sensors and no hand, the controller of
+// makeController reset at rest at the exercise's start with its warm-start tensions, a Session
+// without the tension clamp, the record's reference the exercise at the simulator's time, and the
+// session measures (trackingErrors, judgeRun).
+
+struct SimulateOptions {
+  std::string controller = "joint";
+  double duration = 0.0, physics_rate = 10000.0, control_rate = 1000.0;
+  std::string feed_forward = "dynamic";
+  double bandwidth = 25.0, torque_limit = 10.0;
+  double stiffness = 2000.0, damping = 0.0, velocity_filter = 50.0;
+  std::string scaling = "scale_about_base";
+  bool gravity_compensation = true;
+  double cable_damping = std::numeric_limits<double>::quiet_NaN();
+  double friction = std::numeric_limits<double>::quiet_NaN();
+  double max_position_error = 0.05, max_orientation_error = 30.0 * std::numbers::pi / 180.0;
+  bool check = true;
+};
+
+struct SimulateOutcome {
+  long rows = 0;
+  int dof = 0, cables = 0;
+  std::vector<double> t, reference, simulated, tension;
+  TrackingErrors tracking;
+  RunVerdict verdict;
+  SimulatorStatus status = SimulatorStatus::Ok;
+  ControllerCounters counters;
+  double duration = 0.0, cable_damping_time = 0.0, viscous_friction = 0.0;
+  long physics_steps = 0;
+  bool ok = false;
+};
+
+// The record's reference: the exercise at the simulator's time from its start, as the command's
+// joint and force controllers record it.
+class ExerciseHooks final : public SessionHooks {
+ public:
+  ExerciseHooks(const Trajectory& t, const Simulator& sim) : t_(t), sim_(sim) {}
+  void observe(const Session&, Pose& reference, std::span<double>) noexcept override {
+    t_.evaluate(t_.startTime() + sim_.state().time, now_, hint_);
+    reference = now_.pose;
+  }
+
+ private:
+  const Trajectory& t_;
+  const Simulator& sim_;
+  TrajectoryState now_;
+  int hint_ = 0;
+};
+
+FeedForward parseFeedForward(const std::string& s) {
+  if (s == "none") return FeedForward::None;
+  if (s == "static") return FeedForward::Static;
+  if (s == "dynamic") return FeedForward::Dynamic;
+  throw Error("simulate: feed_forward '" + s + "': none, static or dynamic");
+}
+
+SaturationMode parseSaturation(const std::string& s) {
+  for (SaturationMode m : {SaturationMode::None, SaturationMode::Clamp, SaturationMode::Scale,
+                           SaturationMode::ScaleAboutBase})
+    if (s == toString(m)) return m;
+  throw Error("simulate: scaling '" + s + "': none, clamp, scale or scale_about_base");
+}
+
+std::string number(double v) {
+  std::ostringstream s;
+  s << v;
+  return s.str();
+}
+
+// Runs without the GIL: touches no Python object.
+SimulateOutcome runSimulation(const RobotModel& model, const Trajectory& traj,
+                              const std::string& exercise, const SimulateOptions& o) {
+  const auto type = parseControllerType(o.controller);
+  if (!type || (*type != ControllerType::Joint && *type != ControllerType::Force))
+    throw Error("simulate: controller '" + o.controller +
+                "': joint or force (tunnel and wall: cablekit simulate)");
+  if (traj.motion() != model.motion())
+    throw Error("simulate: exercise " + exercise + ": a " + fileName(traj.motion()) +
+                " trajectory, but robot " + model.name() + " moves as " + fileName(model.motion()));
+  if (!(std::isfinite(o.physics_rate) && o.physics_rate > 0))
+    throw Error("simulate: physics_rate " + number(o.physics_rate) + ": must be > 0 (Hz)");
+  if (!(std::isfinite(o.control_rate) && o.control_rate > 0 && o.control_rate <= o.physics_rate))
+    throw Error("simulate: control_rate " + number(o.control_rate) +
+                ": must be > 0 and at most physics_rate (Hz)");
+  if (!(std::isfinite(o.duration) && o.duration >= 0))
+    throw Error("simulate: duration " + number(o.duration) +
+                ": must be >= 0 (s; 0: the whole exercise)");
+  if (o.check) {
+    const ExerciseCheck chk = checkExercise(model, traj);
+    if (!chk.ok())
+      throw Error("simulate: exercise " + exercise + ": robot " + model.name() +
+                  " cannot follow it: it " + chk.failure() + " (check=False runs it anyway)");
+  }
+  const DriveMap drives(model);
+  SimulatorOptions so;
+  so.time_step = 1.0 / o.physics_rate;
+  so = plantOptions(model, so);
+  if (!std::isnan(o.cable_damping)) so.cable_damping_time = o.cable_damping;
+  if (!std::isnan(o.friction)) so.viscous_friction = o.friction;
+  Simulator sim(model, so);
+  RunOptions ro;
+  ro.control_period = 1.0 / o.control_rate;
+  if (const std::string bad = ro.validate(so.time_step); !bad.empty())
+    throw Error("simulate: control_rate, physics_rate: " + bad);
+
+  ControllerSpec spec;
+  spec.type = *type;
+  spec.period = ro.control_period;
+  spec.blocks = model.homeBlocks();
+  spec.winch_inertia_if_unknown = sim.options().winch_inertia_if_unknown;
+  spec.dc_motor = sim.options().dc_motor;
+  spec.feed_forward = parseFeedForward(o.feed_forward);
+  spec.bandwidth = o.bandwidth;
+  spec.torque_limit = o.torque_limit;
+  spec.stiffness = o.stiffness;
+  spec.damping = o.damping;
+  spec.velocity_filter = o.velocity_filter;
+  spec.force.saturation = parseSaturation(o.scaling);
+  spec.force.gravity_compensation = o.gravity_compensation;
+  const std::unique_ptr<Controller> ctl = makeController(model, drives, spec);
+  ControllerGoal goal;
+  goal.kind = ControllerGoal::Kind::Trajectory;
+  goal.trajectory = &traj;
+  ctl->setGoal(goal, 0.0);
+  TrajectoryState start;
+  traj.evaluate(traj.startTime(), start);
+  sim.reset(start.pose, ctl->start(start.pose), spec.blocks);
+
+  RunnerBackend backend(sim, ro);
+  SessionOptions so_session;
+  so_session.duration = o.duration > 0 ? o.duration : traj.duration();
+  so_session.limits = TensionLimitMode::None;
+  ExerciseHooks hooks(traj, sim);
+  Session session(model, drives, backend, *ctl, so_session, &hooks);
+  session.run();
+
+  SimulateOutcome out;
+  const SessionRecord& rec = session.record();
+  out.rows = rec.rows();
+  out.dof = model.dof();
+  out.cables = model.numCables();
+  const RecordChannel &t = *rec.channel("t"), &ref = *rec.channel("reference"),
+                      &simu = *rec.channel("simulated"), &f = *rec.channel("tension");
+  for (long k = 0; k < rec.rows(); ++k) {
+    out.t.push_back(rec.at(k, t, 0));
+    for (int i = 0; i < out.dof; ++i) {
+      out.reference.push_back(rec.at(k, ref, i));
+      out.simulated.push_back(rec.at(k, simu, i));
+    }
+    for (int i = 0; i < out.cables; ++i) out.tension.push_back(rec.at(k, f, i));
+  }
+  out.tracking = trackingErrors(model.motion(), rec);
+  RunLimits limits;
+  limits.max_position_error = o.max_position_error;
+  limits.max_orientation_error = o.max_orientation_error;
+  if (const auto* fc = dynamic_cast<const ForceControllerBase*>(ctl.get()))
+    limits.f_max = fc->distribution().fMax();  // the tensions the controller works to
+  if (const std::string bad = limits.validate(model.numCables()); !bad.empty())
+    throw Error("simulate: " + bad);
+  out.verdict = judgeRun(model, rec, limits);
+  out.status = backend.status();
+  out.counters = ctl->counters();
+  out.duration = so_session.duration;
+  out.cable_damping_time = so.cable_damping_time;
+  out.viscous_friction = so.viscous_friction;
+  out.physics_steps = backend.runner().physicsSteps();
+  out.ok = out.status == SimulatorStatus::Ok && out.counters.faults == 0 && out.verdict.ok();
+  return out;
+}
+
+py::dict statisticsDict(const ErrorStatistics& s) {
+  return py::dict("count"_a = s.count, "mean_absolute"_a = s.mean_absolute, "rms"_a = s.rms,
+                  "standard_deviation"_a = s.standard_deviation, "max_absolute"_a = s.max_absolute);
+}
+
+py::list findingsList(const RobotModel& model, const std::vector<RunFinding>& fs) {
+  const auto names = poseCoordinateNames(model.motion());
+  py::list out;
+  for (const RunFinding& f : fs) {
+    py::dict d("kind"_a = toString(f.kind), "first_time"_a = f.first_time, "cycles"_a = f.rows,
+               "longest"_a = f.longest, "worst"_a = f.worst);
+    if (f.kind == RunFindingKind::SlackCable || f.kind == RunFindingKind::AboveMaxTension)
+      d["cable"] = model.cable(f.index).name;
+    if (f.kind == RunFindingKind::OutsideWorkspace)
+      d["coordinate"] = names[static_cast<size_t>(f.index)];
+    out.append(d);
+  }
+  return out;
+}
+
+py::dict simulate(const RobotPtr& robot, const py::object& exercise, const SimulateOptions& o) {
+  std::shared_ptr<const Trajectory> traj;
+  std::string name;
+  if (py::isinstance<Trajectory>(exercise)) {
+    traj = exercise.cast<std::shared_ptr<Trajectory>>();
+    name = traj->info().name.empty() ? "<Trajectory>" : traj->info().name;
+  } else if (py::isinstance<py::str>(exercise)) {
+    name = exercise.cast<std::string>();
+  } else {
+    throw py::type_error("simulate: exercise must be a name, a file path or a Trajectory");
+  }
+  SimulateOutcome r;
+  {
+    py::gil_scoped_release release;
+    if (!traj) traj = std::make_shared<Trajectory>(loadTrajectory(name));
+    r = runSimulation(*robot, *traj, name, o);
+  }
+  const auto n = static_cast<py::ssize_t>(r.rows);
+  py::dict tracking("position"_a = statisticsDict(r.tracking.position),
+                    "orientation"_a = statisticsDict(r.tracking.orientation));
+  py::dict counters("cycles"_a = r.counters.cycles, "saturated"_a = r.counters.saturated,
+                    "faults"_a = r.counters.faults, "first_fault"_a = r.counters.first_fault);
+  return py::dict("robot"_a = robot->name(), "exercise"_a = name, "controller"_a = o.controller,
+                  "duration"_a = r.duration, "physics_steps"_a = r.physics_steps,
+                  "cable_damping_time"_a = r.cable_damping_time,
+                  "viscous_friction"_a = r.viscous_friction, "status"_a = toString(r.status),
+                  "ok"_a = r.ok, "t"_a = ownedArray(std::move(r.t), {n}),
+                  "reference"_a = ownedArray(std::move(r.reference), {n, r.dof}),
+                  "simulated"_a = ownedArray(std::move(r.simulated), {n, r.dof}),
+                  "tension"_a = ownedArray(std::move(r.tension), {n, r.cables}),
+                  "tracking"_a = tracking, "findings"_a = findingsList(*robot, r.verdict.findings),
+                  "notes"_a = findingsList(*robot, r.verdict.notes), "counters"_a = counters);
 }
 
 }  // namespace
@@ -730,6 +962,45 @@ PYBIND11_MODULE(cablekit, m) {
             return py::make_tuple(pos, vel, acc);
           },
           "times"_a, "Poses, velocities and accelerations at the times, one row per time.");
+
+  m.def(
+      "simulate",
+      [](const RobotPtr& robot, const py::object& exercise, const std::string& controller,
+         double duration, double physics_rate, double control_rate, const std::string& ff,
+         double bandwidth, double torque_limit, double stiffness, double damping,
+         double velocity_filter, const std::string& scaling, bool gravity_compensation,
+         std::optional<double> cable_damping, std::optional<double> friction,
+         double max_position_error, double max_orientation_error, bool check) {
+        SimulateOptions o;
+        o.controller = controller;
+        o.duration = duration;
+        o.physics_rate = physics_rate;
+        o.control_rate = control_rate;
+        o.feed_forward = ff;
+        o.bandwidth = bandwidth;
+        o.torque_limit = torque_limit;
+        o.stiffness = stiffness;
+        o.damping = damping;
+        o.velocity_filter = velocity_filter;
+        o.scaling = scaling;
+        o.gravity_compensation = gravity_compensation;
+        if (cable_damping) o.cable_damping = *cable_damping;
+        if (friction) o.friction = *friction;
+        o.max_position_error = max_position_error;
+        o.max_orientation_error = max_orientation_error;
+        o.check = check;
+        return simulate(robot, exercise, o);
+      },
+      "robot"_a, "exercise"_a, "controller"_a = "joint", "duration"_a = 0.0,
+      "physics_rate"_a = 10000.0, "control_rate"_a = 1000.0, "feed_forward"_a = "dynamic",
+      "bandwidth"_a = 25.0, "torque_limit"_a = 10.0, "stiffness"_a = 2000.0, "damping"_a = 0.0,
+      "velocity_filter"_a = 50.0, "scaling"_a = "scale_about_base", "gravity_compensation"_a = true,
+      "cable_damping"_a = py::none(), "friction"_a = py::none(), "max_position_error"_a = 0.05,
+      "max_orientation_error"_a = 30.0 * std::numbers::pi / 180.0, "check"_a = true,
+      "Follows an exercise (built-in name, file or Trajectory) with a controller (joint: "
+      "feed-forward + PID per motor; force: operational PD in torque mode) on the simulated "
+      "robot, as `cablekit simulate` does: a dict with the record (t, reference, simulated, "
+      "tension), the tracking errors (m, rad), the verdict (ok, findings, notes) and counters.");
 
   m.def(
       "import_caspr",
