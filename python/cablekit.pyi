@@ -1,5 +1,5 @@
 # Type stubs of the cablekit module (python/cablekit_module.cpp; docs/python.md).
-from typing import Any, Dict, List, Optional, Sequence, Tuple
+from typing import Any, Dict, List, Optional, Sequence, Tuple, Union
 
 import numpy as np
 import numpy.typing as npt
@@ -190,7 +190,7 @@ class Trajectory:
 
 def simulate(
     robot: Robot,
-    exercise: "str | Trajectory",
+    exercise: Union[str, Trajectory],
     controller: str = "joint",
     duration: float = 0.0,
     physics_rate: float = 10000.0,

@@ -385,8 +385,7 @@ struct SimulateOptions {
   double stiffness = 2000.0, damping = 0.0, velocity_filter = 50.0;
   std::string scaling = "scale_about_base";
   bool gravity_compensation = true;
-  double cable_damping = std::numeric_limits<double>::quiet_NaN();
-  double friction = std::numeric_limits<double>::quiet_NaN();
+  std::optional<double> cable_damping, friction;  ///< Unset: plantOptions' values.
   double max_position_error = 0.05, max_orientation_error = 30.0 * std::numbers::pi / 180.0;
   bool check = true;
 };
@@ -465,12 +464,19 @@ SimulateOutcome runSimulation(const RobotModel& model, const Trajectory& traj,
       throw Error("simulate: exercise " + exercise + ": robot " + model.name() +
                   " cannot follow it: it " + chk.failure() + " (check=False runs it anyway)");
   }
-  const DriveMap drives(model);
+  const DriveMap drives = [&] {
+    try {
+      return DriveMap(model);
+    } catch (const Error& e) {
+      throw Error("simulate: robot " + model.name() +
+                  " has no usable winch data for the simulator: " + e.what());
+    }
+  }();
   SimulatorOptions so;
   so.time_step = 1.0 / o.physics_rate;
   so = plantOptions(model, so);
-  if (!std::isnan(o.cable_damping)) so.cable_damping_time = o.cable_damping;
-  if (!std::isnan(o.friction)) so.viscous_friction = o.friction;
+  if (o.cable_damping) so.cable_damping_time = *o.cable_damping;
+  if (o.friction) so.viscous_friction = *o.friction;
   Simulator sim(model, so);
   RunOptions ro;
   ro.control_period = 1.0 / o.control_rate;
@@ -492,13 +498,26 @@ SimulateOutcome runSimulation(const RobotModel& model, const Trajectory& traj,
   spec.force.saturation = parseSaturation(o.scaling);
   spec.force.gravity_compensation = o.gravity_compensation;
   const std::unique_ptr<Controller> ctl = makeController(model, drives, spec);
+  RunLimits limits;
+  limits.max_position_error = o.max_position_error;
+  limits.max_orientation_error = o.max_orientation_error;
+  if (const auto* fc = dynamic_cast<const ForceControllerBase*>(ctl.get()))
+    limits.f_max = fc->distribution().fMax();  // the tensions the controller works to
+  if (const std::string bad = limits.validate(model.numCables()); !bad.empty())
+    throw Error("simulate: " + bad);
   ControllerGoal goal;
   goal.kind = ControllerGoal::Kind::Trajectory;
   goal.trajectory = &traj;
   ctl->setGoal(goal, 0.0);
   TrajectoryState start;
   traj.evaluate(traj.startTime(), start);
-  sim.reset(start.pose, ctl->start(start.pose), spec.blocks);
+  CableVector f0;
+  try {
+    f0 = ctl->start(start.pose);
+  } catch (const Error& e) {
+    throw Error("simulate: exercise " + exercise + ": " + e.what());
+  }
+  sim.reset(start.pose, f0, spec.blocks);
 
   RunnerBackend backend(sim, ro);
   SessionOptions so_session;
@@ -524,13 +543,6 @@ SimulateOutcome runSimulation(const RobotModel& model, const Trajectory& traj,
     for (int i = 0; i < out.cables; ++i) out.tension.push_back(rec.at(k, f, i));
   }
   out.tracking = trackingErrors(model.motion(), rec);
-  RunLimits limits;
-  limits.max_position_error = o.max_position_error;
-  limits.max_orientation_error = o.max_orientation_error;
-  if (const auto* fc = dynamic_cast<const ForceControllerBase*>(ctl.get()))
-    limits.f_max = fc->distribution().fMax();  // the tensions the controller works to
-  if (const std::string bad = limits.validate(model.numCables()); !bad.empty())
-    throw Error("simulate: " + bad);
   out.verdict = judgeRun(model, rec, limits);
   out.status = backend.status();
   out.counters = ctl->counters();
@@ -984,8 +996,8 @@ PYBIND11_MODULE(cablekit, m) {
         o.velocity_filter = velocity_filter;
         o.scaling = scaling;
         o.gravity_compensation = gravity_compensation;
-        if (cable_damping) o.cable_damping = *cable_damping;
-        if (friction) o.friction = *friction;
+        o.cable_damping = cable_damping;
+        o.friction = friction;
         o.max_position_error = max_position_error;
         o.max_orientation_error = max_orientation_error;
         o.check = check;
