@@ -3,6 +3,8 @@
 import json
 import os
 import subprocess
+import threading
+import time
 
 import numpy as np
 import pytest
@@ -91,6 +93,32 @@ def test_force_controller_matches_the_command():
     assert_same_verdict(r, cli)
 
 
+def test_plant_options_match_the_command(ennaiem):
+    r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=1.0, cable_damping=0.01,
+                          friction=0.0)
+    cli = cli_simulate("ennaiem", "--exercise", "ennaiem_figure8", "--duration", "1",
+                       "--cable-damping", "0.01", "--friction", "0")
+    assert r["cable_damping_time"] == cli["cable_damping_time"] == 0.01
+    assert r["viscous_friction"] == cli["viscous_friction"] == 0.0
+    assert_same_tracking(r, cli)
+
+
+def test_the_gil_is_released_while_it_runs(ennaiem):
+    # The main thread keeps running Python while the whole exercise (15 s) is simulated.
+    done = {}
+    th = threading.Thread(target=lambda: done.setdefault(
+        "run", cablekit.simulate(ennaiem, "ennaiem_figure8")))
+    stamps = [time.perf_counter()]
+    th.start()
+    while th.is_alive():
+        stamps.append(time.perf_counter())
+    th.join()
+    elapsed = stamps[-1] - stamps[0]
+    assert done["run"]["ok"] and len(done["run"]["t"]) == 15000
+    assert elapsed > 0.02
+    assert max(np.diff(stamps)) < 0.5 * elapsed
+
+
 def test_record_shapes_and_contents(ennaiem, joint_run):
     r = joint_run
     n = len(r["t"])
@@ -158,5 +186,9 @@ def test_errors_carry_the_libraries_messages(ennaiem):
         cablekit.simulate(ennaiem, "ennaiem_figure8", bandwidth=0.0)
     with pytest.raises(cablekit.Error):
         cablekit.simulate(ennaiem, "ennaiem_figure9")
+    with pytest.raises(cablekit.Error, match="viscous_friction"):
+        cablekit.simulate(ennaiem, "ennaiem_figure8", friction=float("nan"))
+    with pytest.raises(cablekit.Error, match="max_position_error"):
+        cablekit.simulate(ennaiem, "ennaiem_figure8", max_position_error=0.0)
     with pytest.raises(TypeError):
         cablekit.simulate(ennaiem, 42)
