@@ -93,6 +93,15 @@ def test_force_controller_matches_the_command():
     assert_same_verdict(r, cli)
 
 
+def test_a_spatial_robot_matches_the_command():
+    # 3R3T with 8 cables: the orientation error is the rotation vector of R_t R_m^T.
+    r = cablekit.simulate(cablekit.Robot("cube2"), "cube2_frontal_circle", duration=2.0)
+    cli = cli_simulate("cube2", "--exercise", "cube2_frontal_circle", "--duration", "2")
+    assert r["tension"].shape[1] == 8 and r["tracking"]["orientation"]["count"] > 0
+    assert_same_tracking(r, cli)
+    assert_same_verdict(r, cli)
+
+
 def test_plant_options_match_the_command(ennaiem):
     r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=1.0, cable_damping=0.01,
                           friction=0.0)
