@@ -94,10 +94,12 @@ def test_force_controller_matches_the_command():
 
 
 def test_a_spatial_robot_matches_the_command():
-    # 3R3T with 8 cables: the orientation error is the rotation vector of R_t R_m^T.
-    r = cablekit.simulate(cablekit.Robot("cube2"), "cube2_frontal_circle", duration=2.0)
+    # 3R3T: the orientation error is the rotation vector of R_t R_m^T.
+    cube2 = cablekit.Robot("cube2")
+    r = cablekit.simulate(cube2, "cube2_frontal_circle", duration=2.0)
     cli = cli_simulate("cube2", "--exercise", "cube2_frontal_circle", "--duration", "2")
-    assert r["tension"].shape[1] == 8 and r["tracking"]["orientation"]["count"] > 0
+    assert cube2.motion == "3R3T" and r["tension"].shape[1] == cube2.num_cables
+    assert r["tracking"]["orientation"]["count"] > 0
     assert_same_tracking(r, cli)
     assert_same_verdict(r, cli)
 
