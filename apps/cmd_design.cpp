@@ -1009,7 +1009,8 @@ void addDesignCommands(CLI::App& app, int& rc) {
   task->add_option("--population", t->population, "population size (default: the family's, 100)");
   task->add_option("--generations", t->generations, "generations (default: the family's, 200)");
   task->add_option("--threads", t->threads, "evaluation threads (default 0: every core)");
-  task->add_option("--block", t->block, "generations between checkpoints and progress updates (10)");
+  task->add_option("--block", t->block,
+                   "generations between checkpoints and progress updates (10)");
   task->add_option("--checkpoint", t->checkpoint,
                    "write the population to this file after every block");
   task->add_option("--resume", t->resume, "continue from a population file of --checkpoint");
