@@ -168,9 +168,8 @@ TEST(RowSpaceTensions, DependentRowsGiveTheSolutionOfTheIndependentOnes) {
   const Wrench w = (Wrench(3) << 0.1, -0.2, 0.2).finished();  // consistent: w2 = 2 w0
   const CableVector lo = CableVector::Constant(4, 0.5), hi = CableVector::Constant(4, 20.0),
                     ref = CableVector::Constant(4, 3.0);
-  MinimumNormResult direct, reduced, independent;
+  MinimumNormResult reduced, independent;
   double dropped = -1;
-  nearestTensions(A, w, lo, hi, ref, TensionOptions{}, direct);
   rowSpaceNearestTensions(A, w, lo, hi, ref, TensionOptions{}, 1e-9, reduced, dropped);
   const StructureMatrix A2 = A.topRows(2);
   const Wrench w2 = w.head(2);
@@ -186,7 +185,6 @@ TEST(RowSpaceTensions, DependentRowsGiveTheSolutionOfTheIndependentOnes) {
                 .cwiseAbs()
                 .maxCoeff(),
             1e-8);
-  (void)direct;  // whatever the exact solver says on dependent rows, the reduced one is right
   // An inconsistent w: its part outside the range of A is dropped and reported.
   const Wrench bad = (Wrench(3) << 0.1, -0.2, 0.5).finished();
   rowSpaceNearestTensions(A, bad, lo, hi, ref, TensionOptions{}, 1e-9, reduced, dropped);

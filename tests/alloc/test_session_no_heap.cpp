@@ -8,6 +8,7 @@
 #include <cstddef>
 #include <vector>
 
+#include "../canopen_rig.hpp"
 #include "cablekit/control/controller.hpp"
 #include "cablekit/device/canopen.hpp"
 #include "cablekit/device/canopen_slave.hpp"
@@ -143,43 +144,14 @@ TEST(SessionNoHeap, CycleOnTheSimulatedDeviceWithTheTensionClamp) {
 // The CANopen cyclic exchange (docs/drives.md): the master's process, update and SYNC with its
 // RPDOs, the bus, the simulated drives' SYNC, TPDOs and heartbeats, for Sophia-3's four drives.
 TEST(SessionNoHeap, CanopenCyclicExchangeOverTheVirtualBus) {
-  VirtualCanBus bus;
-  CanopenMaster master(bus.attach(), CanopenMasterOptions{});
-  IdealSlaveMotor m0(-5000, 5000, 0), m1(-5000, 5000, 0), m2(-5000, 5000, 0), m3(-5000, 5000, 0);
-  IdealSlaveMotor* motors[4] = {&m0, &m1, &m2, &m3};
-  std::vector<SimulatedCia402Drive> slaves;
-  std::vector<Cia402Drive> drives;
-  slaves.reserve(4);
-  drives.reserve(4);
-  const Cia402Mode modes[4] = {Cia402Mode::CyclicSynchronousTorque,
-                               Cia402Mode::CyclicSynchronousTorque,
-                               Cia402Mode::CyclicSynchronousPosition, Cia402Mode::Homing};
-  for (int k = 0; k < 4; ++k) {
-    slaves.emplace_back(bus.attach(), SimulatedDriveOptions{10 * (k + 1)}, *motors[k]);
-    drives.emplace_back(master, master.addNode(cia402NodeConfig(10 * (k + 1), modes[k], 20)));
-    slaves.back().powerOn(0);
-    queueCia402Setup(master, k, modes[k]);
-  }
-  Micros now = 0;
-  auto cycle = [&] {
-    master.process(now);
-    for (auto& d : drives) d.update();
-    master.sync(now);
-    bus.tick();
-    for (auto& s : slaves) s.step(now);
-    bus.tick();
-    now += 1000;
-  };
-  for (int c = 0; c < 100; ++c) cycle();
-  master.nmt(NmtCommand::Start, 0);
-  for (auto& d : drives) d.request(Cia402State::OperationEnabled);
-  for (int c = 0; c < 20; ++c) cycle();
-  for (auto& d : drives) ASSERT_EQ(d.state(), Cia402State::OperationEnabled);
+  test::FourDriveRig rig(Cia402Mode::Homing);
+  ASSERT_TRUE(rig.enable());
+  auto& drives = rig.drives;
   const long before = g_mallocs.load();
   for (int c = 0; c < 500; ++c) {
     drives[0].setTargets(static_cast<std::int16_t>(c % 300), 0);
     drives[2].setTargets(0, c);
-    cycle();
+    rig.cycle();
   }
   EXPECT_EQ(g_mallocs.load() - before, 0);
   EXPECT_EQ(drives[2].positionActual(), 498);
