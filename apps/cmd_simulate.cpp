@@ -1,37 +1,28 @@
-// cablekit simulate: an exercise followed by a controller on the simulated robot (issue 5, "The
-// virtual device", "Measures"; docs/simulate.md), a client of the library's Session: the command
-// builds the plant (RunnerBackend), the controller and the hand from its options, runs the
-// session, and prints the library's measures over the session record (Ennaiem Table 4 tracking
-// errors, ISO 9283 AP/RP and CUBE^2 eq. (12) at the exercise's rest points) as text or JSON, the
-// record as CSV, and plots. Each controller (joint, force, tunnel, wall) is a SimController of
-// simulate_controllers.cpp.
+// cablekit simulate: an exercise followed by a controller on the simulated robot
+// (docs/simulate.md): the command reads its options into the library's SimulationOptions, runs
+// simulateExercise (session/simulation.hpp, which the Python module runs too), and prints the
+// measures over the record (Ennaiem Table 4 tracking errors, ISO 9283 AP/RP and CUBE^2 eq. (12)) as
+// text or JSON, the record as CSV, and plots.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
 #include <algorithm>
-#include <chrono>
 #include <cmath>
 #include <fstream>
-#include <map>
-#include <memory>
+#include <limits>
 #include <nlohmann/json.hpp>
+#include <numbers>
 #include <string>
 #include <vector>
 
-#include "cablekit/control/drives.hpp"
-#include "cablekit/dynamics/hand.hpp"
+#include "cablekit/control/wall_experiment.hpp"
 #include "cablekit/dynamics/measures.hpp"
-#include "cablekit/dynamics/run.hpp"
-#include "cablekit/dynamics/sensors.hpp"
 #include "cablekit/dynamics/simulator.hpp"
 #include "cablekit/error.hpp"
-#include "cablekit/kinematics/blocks.hpp"
-#include "cablekit/kinematics/inverse.hpp"
 #include "cablekit/model/load.hpp"
 #include "cablekit/session/measures.hpp"
-#include "cablekit/session/runner_backend.hpp"
 #include "cablekit/session/session.hpp"
-#include "cablekit/statics/exercise_check.hpp"
+#include "cablekit/session/simulation.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
 #include "cablekit_json/results.hpp"
@@ -40,12 +31,72 @@
 #include "drawing.hpp"
 #include "format.hpp"
 #include "plot.hpp"
-#include "simulate.hpp"
 
 namespace cablekit::cli {
 namespace {
 
+/// Not given on the command line: the controller's own default.
+constexpr double kUnset = std::numeric_limits<double>::quiet_NaN();
+
+/// Every option of `cablekit simulate`.
+struct SimulateArgs {
+  RobotArgs robot;
+  std::string exercise;  ///< Empty: the controller's default exercise (tunnel, wall).
+  std::string controller = "joint";
+  double physics_rate = 10000.0;
+  double control_rate = 1000.0;
+  double duration = 0.0;
+  int repeat = 1;
+  double tilt_deg = kUnset;  ///< Table tilt replacing the robot file's (deg).
+  /// The plant, whoever controls it: cable damping time (s) and viscous winch friction
+  /// (N m s/rad); unset: plantOptions() (40 ms capped by the stiffest mode, 1e-4).
+  double cable_damping = kUnset, friction = kUnset;
+  std::string out;
+  bool no_check = false;  ///< Run an exercise the robot cannot follow (docs/simulate.md).
+  /// Verdict: position error beyond it means divergence (mm); unset: 50 mm, or the workspace box's
+  /// diagonal for controllers that leave the hand free (tunnel, wall).
+  double max_error_mm = kUnset;
+  double max_angle_error = 30.0;  ///< Verdict: orientation error beyond it (deg).
+  std::string animate;            ///< --animate STEM: STEM.gif of the run.
+  // Hand.
+  std::string hand;  ///< Empty: follow for wall, none otherwise.
+  double hand_start = 1.0, hand_end = 2.0, hand_force = 5.0;
+  double hand_stiffness = WallExperiment{}.hand_stiffness;  ///< follow (N/m), 5.7 subject.
+  double hand_damping = WallExperiment{}.hand_damping;      ///< follow (N s/m).
+  // Joint controller.
+  double bandwidth = 25.0;
+  double torque_limit = 10.0;
+  std::string feed_forward = "dynamic";
+  std::string drive = "torque";  ///< joint: torque, or voltage (DC gear-motors behind a bridge).
+  double supply = 12.0;          ///< voltage: bridge supply (V).
+  double bridge_drop = 2.0;      ///< voltage: drop across the bridge's switches (V), L298N.
+  double current_limit = 2.0;    ///< voltage: current the PID's torque is limited to (A).
+  int pwm_bits = 8;              ///< voltage: PWM resolution (bits; 0: continuous).
+  // Force controllers.
+  std::string scaling = "scale_about_base";
+  std::string gravity_compensation = "on";
+  double stiffness = 2000.0;      ///< Force controller: PD stiffness (N/m).
+  double damping = kUnset;        ///< Force controller: PD damping (N s/m); unset: 0.
+  double velocity_filter = 50.0;  ///< Cut-off of the velocity estimate (Hz).
+  double tension_lag = kUnset;  ///< Lag of the tensions in the elongation compensation (s); unset:
+                                ///< 0.03 for wall, 0 otherwise (docs/control.md).
+  double f_min = kUnset, f_max = kUnset;  ///< Tension bounds (N); unset: robot's or 5.7's.
+  // Tunnel.
+  double wall_stiffness = kUnset;  ///< N/mm; unset: 1 (tunnel), 10 (wall).
+  double tunnel_time = 4.0, delay1 = 2.0, delay2 = 1.0, radius_mm = 20.0;
+  std::string start_mm, target_mm;
+  // Wall.
+  double wall_angle_deg = 120.0;
+};
+
 using nlohmann::json;
+
+/// A figure's title naming the robot and the exercise, e.g. "ennaiem, ennaiem_figure8: cable
+/// tensions".
+std::string runTitle(const std::string& robot, const std::string& exercise,
+                     const std::string& what) {
+  return fmt::format("{}, {}: {}", robot, exercise, what);
+}
 
 /// The session record's columns the plots draw.
 struct Record {
@@ -68,57 +119,6 @@ Record plotData(const SessionRecord& r) {
     for (int i = 0; i < extra.width(); ++i) p.extra.push_back(r.at(k, extra, i));
   }
   return p;
-}
-
-/// What a SimController adds to the session's cycles: the tunnel's task sequence, the record's
-/// reference at the simulator's time and the controller's extra columns.
-class SimHooks final : public SessionHooks {
- public:
-  SimHooks(SimController& c, const SimSetup& s) : ctl_(c), s_(s) {
-    row_.reserve(c.extraColumns().size());
-  }
-  void beforeUpdate(const SensorReadings& in, Controller&) noexcept override {
-    ctl_.beforeUpdate(in);
-  }
-  void observe(const Session&, Pose& reference, std::span<double> extra) noexcept override {
-    ctl_.observe(s_.sim, s_.exerciseTime(s_.sim.state().time), reference);
-    row_.clear();
-    ctl_.extraValues(row_);  // within the reserved capacity
-    std::copy_n(row_.begin(), std::min(row_.size(), extra.size()), extra.begin());
-  }
-
- private:
-  SimController& ctl_;
-  const SimSetup& s_;
-  std::vector<double> row_;
-};
-
-/// The scripted hand of --hand (none, spring, push, hold; follow is added by the loop).
-HandOptions handOptions(const SimulateArgs& a, const std::string& hand, const RobotModel& model,
-                        const Pose& start) {
-  HandOptions h;
-  if (hand == "none" || hand == "follow") return h;
-  if (!(std::isfinite(a.hand_start) && std::isfinite(a.hand_end) && a.hand_start >= 0 &&
-        a.hand_end > a.hand_start))
-    throw Error(fmt::format("--hand-start {}, --hand-end {}: need 0 <= start < end (s), finite",
-                            a.hand_start, a.hand_end));
-  h.start_time = a.hand_start;
-  h.end_time = a.hand_end;
-  if (hand == "spring") {
-    h.type = HandOptions::Type::SpringDamper;
-    h.target = start;  // the hand pulls back toward where the exercise began
-  } else if (hand == "push") {
-    if (!std::isfinite(a.hand_force))
-      throw Error(fmt::format("--hand-force {}: must be finite (N)", a.hand_force));
-    h.type = HandOptions::Type::Push;
-    h.push = Wrench::Zero(model.dof());
-    h.push[0] = a.hand_force;
-  } else {
-    h.type = HandOptions::Type::Hold;
-  }
-  const std::string why = h.validate(model);
-  if (!why.empty()) throw Error("--hand " + hand + ": " + why);
-  return h;
 }
 
 void writeCsv(const std::string& path, const SessionRecord& rec) {
@@ -151,11 +151,11 @@ void writePlots(const std::string& stem, const RobotModel& model, const std::str
     err.y.push_back((rec.reference[k].head(nt) - rec.simulated[k].head(nt)).norm() * 1e3);
   }
   LinePlotOptions po;
-  po.title = runTitle(model, exercise, "reference and simulated path");
+  po.title = runTitle(model.name(), exercise, "reference and simulated path");
   pathPlot({ref, sim}, nt >= 3 ? 3 : 2,
            {names[0], names[std::min(nt - 1, 1)], names[std::min(nt - 1, 2)]}, stem + "_path", po);
   LinePlotOptions eo;
-  eo.title = enhancedLiteral(runTitle(model, exercise, "position tracking error"));
+  eo.title = enhancedLiteral(runTitle(model.name(), exercise, "position tracking error"));
   eo.xlabel = "t [s]";
   eo.ylabel = "|p_{ref} - p_{sim}| [mm]";
   eo.enhanced = true;
@@ -169,24 +169,10 @@ void writePlots(const std::string& stem, const RobotModel& model, const std::str
     ts.push_back(std::move(s));
   }
   LinePlotOptions to;
-  to.title = runTitle(model, exercise, "cable tensions");
+  to.title = runTitle(model.name(), exercise, "cable tensions");
   to.xlabel = "t [s]";
   to.ylabel = "tension [N]";
   linePlot(ts, stem + "_tensions", to);
-}
-
-/// The robot, with the table tilt of --tilt when given.
-RobotModel simulatedRobot(const SimulateArgs& a) {
-  RobotModel model = loadRobot(a.robot.robot);
-  if (std::isnan(a.tilt_deg)) return model;
-  if (!(std::isfinite(a.tilt_deg) && std::abs(a.tilt_deg) <= 90))
-    throw Error(fmt::format("--tilt {}: must be within [-90, 90] deg", a.tilt_deg));
-  if (!isPlanar(model.motion()))
-    throw Error(fmt::format("--tilt {}: robot {} is not planar (no table to tilt)", a.tilt_deg,
-                            model.name()));
-  RobotSpec s = model.spec();
-  s.plane_tilt = a.tilt_deg * kDeg;
-  return RobotModel(std::move(s));
 }
 
 /// The text lines of the ISO 9283 and CUBE^2 eq. (12) measures.
@@ -235,183 +221,180 @@ std::string findingText(const RobotModel& model, const RunFinding& f) {
   return "unknown";
 }
 
-json verdictJson(const RobotModel& model, const RunVerdict& v) {
-  const auto names = poseCoordinateNames(model.motion());
-  auto list = [&](const std::vector<RunFinding>& fs) {
-    json out = json::array();
-    for (const RunFinding& f : fs) {
-      // The record's t is a sum of periods: to the microsecond, not 17 digits of its rounding.
-      json j = {{"kind", toString(f.kind)},
-                {"first_time", std::round(f.first_time * 1e6) / 1e6},
-                {"cycles", f.rows},
-                {"longest", std::round(f.longest * 1e6) / 1e6},
-                {"worst", f.worst}};
-      if (f.kind == RunFindingKind::SlackCable || f.kind == RunFindingKind::AboveMaxTension)
-        j["cable"] = model.cable(f.index).name;
-      if (f.kind == RunFindingKind::OutsideWorkspace)
-        j["coordinate"] = names[static_cast<size_t>(f.index)];
-      out.push_back(j);
+/// The tunnel's plots: distance outside, field force, and the tunnels of the tasks over the path.
+std::vector<std::string> tunnelPlots(const std::string& stem, const SimulationResult& r,
+                                     const Record& rec) {
+  const size_t m = r.extra_columns.size();  // task, virtual_time, outside, field_x, field_y
+  LineSeries out{"outside the tunnel", {}, {}, "lines"}, F{"field force", {}, {}, "lines"};
+  for (size_t k = 0; k < rec.t.size(); ++k) {
+    out.x.push_back(rec.t[k]), out.y.push_back(rec.extra[k * m + 2] * 1e3);
+    F.x.push_back(rec.t[k]), F.y.push_back(std::hypot(rec.extra[k * m + 3], rec.extra[k * m + 4]));
+  }
+  LinePlotOptions o;
+  o.title = runTitle(r.robot, r.exercise, "distance outside the tunnel");
+  o.xlabel = "t [s]";
+  o.ylabel = "d [mm]";
+  linePlot({out}, stem + "_tunnel", o);
+  o.title = runTitle(r.robot, r.exercise, "tunnel force on the hand");
+  o.ylabel = "|F| [N]";
+  linePlot({F}, stem + "_force", o);
+  // The tunnel of each task, as it starts where the end-effector is when the task begins: the
+  // start and end circles of radius r and their common tangents; the targets; the path.
+  const double radius = r.spec.tunnel.r, nan = std::nan("");
+  PathSeries tube{fmt::format("tunnel (r = {} mm)", num(radius * 1e3)), {}, "dashed"};
+  PathSeries goal{"targets", {}, "points"}, path{"end-effector (simulated)", {}, "lines"};
+  for (const Pose& x : rec.simulated) path.p.push_back({x[0], x[1], 0});
+  const auto& targets = r.tunnel_targets;
+  int task = -1;
+  for (size_t k = 0; k < rec.t.size(); ++k) {
+    const int now = static_cast<int>(rec.extra[k * m]);
+    if (now == task || now < 0 || now >= static_cast<int>(targets.size())) continue;
+    task = now;
+    const Vec2 a = task == 0 && r.tunnel_start ? *r.tunnel_start
+                                               : Vec2(rec.simulated[k][0], rec.simulated[k][1]);
+    const Vec2 b = targets[static_cast<size_t>(task)];
+    goal.p.push_back({b.x(), b.y(), 0});
+    for (const Vec2& c : {a, b}) {
+      for (int i = 0; i <= 72; ++i) {
+        const double phi = 2 * std::numbers::pi * i / 72;
+        tube.p.push_back({c.x() + radius * std::cos(phi), c.y() + radius * std::sin(phi), 0});
+      }
+      tube.p.push_back({nan, nan, nan});
     }
-    return out;
-  };
-  return {{"ok", v.ok()}, {"findings", list(v.findings)}, {"notes", list(v.notes)}};
+    if ((b - a).norm() > 0) {
+      const Vec2 u = (b - a).normalized(), n(-u.y(), u.x());
+      for (double side : {-1.0, 1.0}) {
+        const Vec2 p = a + side * radius * n, q = b + side * radius * n;
+        tube.p.insert(tube.p.end(), {{p.x(), p.y(), 0}, {q.x(), q.y(), 0}, {nan, nan, nan}});
+      }
+    }
+  }
+  o.title = runTitle(r.robot, r.exercise, "path, tunnels and targets");
+  pathPlot({tube, goal, path}, 2, {"x", "y", "z"}, stem + "_tunnel_path", o);
+  return {stem + "_tunnel.png", stem + "_tunnel.svg",      stem + "_force.png",
+          stem + "_force.svg",  stem + "_tunnel_path.png", stem + "_tunnel_path.svg"};
 }
 
-int cmdSimulate(const SimulateArgs& a, bool handGiven) {
-  const RobotModel model = simulatedRobot(a);
-  const std::string exName = a.exercise.empty() ? defaultExercise(a.controller) : a.exercise;
-  if (exName.empty()) throw Error("--exercise: required for --controller " + a.controller);
-  Trajectory traj = builtinControllerExercise(exName);
-  if (traj.empty()) {
-    try {
-      traj = loadTrajectory(exName);
-    } catch (const Error& e) {
-      throw Error(std::string("--exercise: ") + e.what());
-    }
+/// The wall's plots: the path with the boundary, the force's direction error, and the wall force
+/// requested and applied.
+std::vector<std::string> wallPlots(const std::string& stem, const SimulationResult& r,
+                                   const Trajectory& exercise, const Record& rec) {
+  PathSeries path{"reference path", {}, "dashed"}, sim{"end-effector (simulated)", {}, "lines"};
+  PathSeries line{"wall boundary", {}, "lines"};
+  LineSeries err{"angle(F) - angle(F_{id})", {}, {}, "lines"};
+  LineSeries fid{"|F_{id}| (wall)", {}, {}, "dashed"}, fa{"|F| (applied)", {}, {}, "lines"};
+  const size_t m = r.extra_columns.size();  // wall_depth, force_ideal_x, _y, force_x, _y, angle
+  for (size_t k = 0; k < rec.t.size(); ++k) {
+    // Below kWallMinForce the ideal force has no direction: a gap, not a zero error.
+    const double ideal = std::hypot(rec.extra[k * m + 1], rec.extra[k * m + 2]);
+    err.x.push_back(rec.t[k]),
+        err.y.push_back(ideal > kWallMinForce ? rec.extra[k * m + 5] / kDeg : std::nan(""));
+    fid.x.push_back(rec.t[k]), fid.y.push_back(ideal);
+    fa.x.push_back(rec.t[k]),
+        fa.y.push_back(std::hypot(rec.extra[k * m + 3], rec.extra[k * m + 4]));
   }
-  if (traj.motion() != model.motion())
-    throw Error(fmt::format("--exercise {}: a {} trajectory, but robot {} moves as {}", exName,
-                            fileName(traj.motion()), model.name(), fileName(model.motion())));
-  if (!std::isnan(a.max_error_mm) && !(std::isfinite(a.max_error_mm) && a.max_error_mm > 0))
-    throw Error(fmt::format("--max-error {}: must be > 0 (mm)", a.max_error_mm));
+  for (int k = 0; k < exercise.size(); ++k)
+    path.p.push_back({exercise.poses()(0, k), exercise.poses()(1, k), 0});
+  for (const Pose& x : rec.simulated) sim.p.push_back({x[0], x[1], 0});
+  const VirtualWall& wall = r.spec.wall;
+  const Vec2 dir(std::cos(wall.angle), std::sin(wall.angle));
+  for (double s : {-0.06, 0.06})
+    line.p.push_back({wall.point.x() + s * dir.x(), wall.point.y() + s * dir.y(), 0});
+  LinePlotOptions o;
+  o.title = runTitle(r.robot, r.exercise,
+                     fmt::format("path and virtual wall at {} deg", num(wall.angle / kDeg)));
+  pathPlot({path, sim, line}, 2, {"x", "y", "z"}, stem + "_wall", o);
+  o.title = enhancedLiteral(runTitle(r.robot, r.exercise, "direction error of the applied force"));
+  o.xlabel = "t [s]";
+  o.ylabel = "error [deg]";
+  o.enhanced = true;
+  linePlot({err}, stem + "_force_angle", o);
+  o.title = enhancedLiteral(runTitle(r.robot, r.exercise, "wall force: requested and applied"));
+  o.ylabel = "|F| [N]";
+  linePlot({fid, fa}, stem + "_force", o);
+  return {stem + "_wall.png",        stem + "_wall.svg",  stem + "_force_angle.png",
+          stem + "_force_angle.svg", stem + "_force.png", stem + "_force.svg"};
+}
+
+/// A point option x,y in mm, in m.
+Vec2 readPoint(const std::string& text, const std::string& option) {
+  const std::vector<double> v = parseList(text, option);
+  if (v.size() != 2)
+    throw Error(fmt::format("{} {}: needs x,y (mm), got {} numbers", option, text, v.size()));
+  return {v[0] * 1e-3, v[1] * 1e-3};
+}
+
+/// The library's settings from the command line: SI units, errors spelled as options. The
+/// options given in mm or deg are checked here, where their unit is the user's.
+SimulationOptions simulationOptions(const SimulateArgs& a, const RobotModel& model) {
+  SimulationOptions o;
+  o.spelling = SettingSpelling::CommandLine;
+  o.controller = a.controller;
+  o.physics_rate = a.physics_rate, o.control_rate = a.control_rate;
+  o.duration = a.duration, o.repeat = a.repeat;
+  if (!std::isnan(a.tilt_deg)) {
+    if (!(std::isfinite(a.tilt_deg) && std::abs(a.tilt_deg) <= 90))
+      throw Error(fmt::format("--tilt {}: must be within [-90, 90] deg", a.tilt_deg));
+    o.tilt = a.tilt_deg * kDeg;
+  }
+  o.cable_damping = a.cable_damping, o.friction = a.friction;
+  o.check = !a.no_check;
+  if (!std::isnan(a.max_error_mm)) {
+    if (!(std::isfinite(a.max_error_mm) && a.max_error_mm > 0))
+      throw Error(fmt::format("--max-error {}: must be > 0 (mm)", a.max_error_mm));
+    o.max_error = a.max_error_mm * 1e-3;
+  }
   if (!(std::isfinite(a.max_angle_error) && a.max_angle_error > 0))
     throw Error(fmt::format("--max-angle-error {}: must be > 0 (deg)", a.max_angle_error));
-  if (!a.no_check) {  // at once, not after a run of faults (docs/simulate.md "Verdicts")
-    const ExerciseCheck chk = checkExercise(model, traj);
-    if (!chk.ok())
-      throw Error(
-          fmt::format("--exercise {}: robot {} cannot follow it: it {} (--no-check runs it "
-                      "anyway)",
-                      exName, model.name(), chk.failure()));
-  }
-  if (!(std::isfinite(a.physics_rate) && a.physics_rate > 0))
-    throw Error(fmt::format("--physics-rate {}: must be > 0 (Hz)", a.physics_rate));
-  if (!(std::isfinite(a.control_rate) && a.control_rate > 0 && a.control_rate <= a.physics_rate))
-    throw Error(fmt::format("--control-rate {}: must be > 0 and at most --physics-rate (Hz)",
-                            a.control_rate));
-  if (!(std::isfinite(a.duration) && a.duration >= 0))
-    throw Error(fmt::format("--duration {}: must be >= 0 (s; 0: the whole exercise)", a.duration));
-  if (a.repeat < 1) throw Error(fmt::format("--repeat {}: must be >= 1", a.repeat));
-  const double T = traj.duration();
-  if (a.repeat > 1) {
-    const int nt = translationDof(model.motion());
-    const double gap =
-        (traj.poses().col(0).head(nt) - traj.poses().col(traj.size() - 1).head(nt)).norm();
-    if (gap > 1e-3)
-      throw Error(fmt::format(
-          "--repeat {}: exercise {} ends {} mm from its start; repeating needs a closed exercise",
-          a.repeat, exName, num(gap * 1e3, 4)));
-  }
-  const std::string hand = handGiven ? a.hand : (a.controller == "wall" ? "follow" : "none");
-  if (hand == "follow" && !(std::isfinite(a.hand_stiffness) && a.hand_stiffness >= 0 &&
-                            std::isfinite(a.hand_damping) && a.hand_damping >= 0))
-    throw Error(fmt::format("--hand-stiffness {}, --hand-damping {}: must be finite and >= 0",
-                            a.hand_stiffness, a.hand_damping));
-
-  std::unique_ptr<DriveMap> drives;
-  try {
-    drives = std::make_unique<DriveMap>(model);
-  } catch (const Error& e) {
-    throw Error(fmt::format("robot {} has no usable winch data for the simulator: {}", model.name(),
-                            e.what()));
-  }
-  SimulatorOptions so;
-  so.time_step = 1.0 / a.physics_rate;
-  if (a.drive == "voltage") {
-    if (a.controller != "joint")
-      throw Error(
-          fmt::format("--drive voltage: only for --controller joint (got {})", a.controller));
-    so.dc_motor.supply_voltage = a.supply;
-    so.dc_motor.bridge_drop = a.bridge_drop;
-    if (const std::string bad = so.dc_motor.validate(); !bad.empty())
-      throw Error("--supply, --bridge-drop: " + bad);
-    if (!(a.current_limit > 0 && std::isfinite(a.current_limit)))
-      throw Error(fmt::format("--current-limit {}: must be > 0 (A)", a.current_limit));
-    if (a.pwm_bits < 0 || a.pwm_bits > 16)
-      throw Error(fmt::format("--pwm-bits {}: must be in [0, 16] (0: continuous)", a.pwm_bits));
-  }
-  // One plant whoever controls it (runner_backend.hpp plantOptions: the closed-loop experiments'
-  // 40 ms of cable damping where the physics step allows it, a viscous winch friction of 1e-4),
-  // or --cable-damping and --friction.
-  so = plantOptions(model, so);
-  if (!std::isnan(a.cable_damping)) {
-    if (!(std::isfinite(a.cable_damping) && a.cable_damping >= 0))
-      throw Error(fmt::format("--cable-damping {}: must be finite and >= 0 (s)", a.cable_damping));
-    so.cable_damping_time = a.cable_damping;
-  }
-  if (!std::isnan(a.friction)) {
-    if (!(std::isfinite(a.friction) && a.friction >= 0))
-      throw Error(fmt::format("--friction {}: must be finite and >= 0 (N m s/rad)", a.friction));
-    so.viscous_friction = a.friction;
-  }
-  Simulator sim(model, so);
-  RunOptions ro;
-  ro.control_period = 1.0 / a.control_rate;
-  if (const std::string bad = ro.validate(so.time_step); !bad.empty())
+  o.max_angle_error = a.max_angle_error * kDeg;
+  o.track_blocks = a.robot.blocks == "track";
+  if (!o.track_blocks) o.blocks = readBlocks(model, a.robot.blocks);
+  o.hand = a.hand;
+  o.hand_start = a.hand_start, o.hand_end = a.hand_end, o.hand_force = a.hand_force;
+  o.hand_stiffness = a.hand_stiffness, o.hand_damping = a.hand_damping;
+  o.feed_forward = a.feed_forward, o.bandwidth = a.bandwidth, o.torque_limit = a.torque_limit;
+  o.drive = a.drive, o.supply = a.supply, o.bridge_drop = a.bridge_drop;
+  o.current_limit = a.current_limit, o.pwm_bits = a.pwm_bits;
+  o.scaling = a.scaling;
+  if (a.gravity_compensation != "on" && a.gravity_compensation != "off")
     throw Error(
-        "--control-rate, --physics-rate: the control period must be a whole number of "
-        "physics steps (" +
-        bad + ")");
+        fmt::format("--gravity-compensation {}: must be on or off", a.gravity_compensation));
+  o.gravity_compensation = a.gravity_compensation == "on";
+  o.stiffness = a.stiffness, o.damping = a.damping, o.velocity_filter = a.velocity_filter;
+  o.tension_lag = a.tension_lag, o.f_min = a.f_min, o.f_max = a.f_max;
+  if (!std::isnan(a.wall_stiffness)) {
+    if (!(std::isfinite(a.wall_stiffness) && a.wall_stiffness >= 0))
+      throw Error(
+          fmt::format("--wall-stiffness {}: must be finite and >= 0 (N/mm)", a.wall_stiffness));
+    o.wall_stiffness = a.wall_stiffness * 1e3;
+  }
+  o.tunnel_time = a.tunnel_time, o.delay1 = a.delay1, o.delay2 = a.delay2;
+  if (!(std::isfinite(a.radius_mm) && a.radius_mm > 0))
+    throw Error(fmt::format("--radius {}: must be > 0 (mm)", a.radius_mm));
+  o.radius = a.radius_mm * 1e-3;
+  if (!a.start_mm.empty()) o.start = readPoint(a.start_mm, "--start");
+  if (!a.target_mm.empty()) o.target = readPoint(a.target_mm, "--target");
+  if (!std::isfinite(a.wall_angle_deg))
+    throw Error(fmt::format("--wall-angle {}: must be finite (deg)", a.wall_angle_deg));
+  o.wall_angle = a.wall_angle_deg * kDeg;
+  return o;
+}
 
-  const bool track = a.robot.blocks == "track";
-  if (track && model.numBlocks() == 0)
-    throw Error(fmt::format("--blocks track: robot {} has no moving blocks", model.name()));
-  TrajectoryState ref;
-  traj.evaluate(traj.startTime(), ref);
-  SimSetup setup{a,
-                 model,
-                 traj,
-                 exName,
-                 *drives,
-                 sim,
-                 track ? trackingBlocks(model, ref.pose) : readBlocks(model, a.robot.blocks),
-                 track,
-                 ro.control_period,
-                 model.planeTilt(),
-                 T};
-  std::unique_ptr<SimController> ctl = makeController(setup);
-  sim.reset(ref.pose, ctl->initialTensions(ref.pose), setup.blocks);
-  const double duration = a.duration > 0 ? a.duration : ctl->defaultDuration(T, a.repeat);
-
-  // The plant (RunnerBackend: sample, hold the command for the period, the scripted hand at every
-  // physics step; `follow` adds the subject's spring-damper toward the exercise's moving pose)
-  // and the Session: read, the controller, write, advance, record. No tension clamp: the
-  // controllers' own saturation is what the runs study (--scaling none exceeds f_max on purpose).
-  FollowingHand subject(traj, a.hand_stiffness, a.hand_damping, a.repeat > 1 ? T : 0.0);
-  RunnerBackend backend(sim, ro, SensorOptions{}, handOptions(a, hand, model, ref.pose),
-                        hand == "follow" ? &subject : nullptr);
-  SessionOptions session_options;
-  session_options.duration = duration;
-  session_options.limits = TensionLimitMode::None;
-  session_options.extra_columns = ctl->extraColumns();
-  SimHooks hooks(*ctl, setup);
-  Session session(model, *drives, backend, ctl->controller(), session_options, &hooks);
-  const auto wall0 = std::chrono::steady_clock::now();
-  session.run();
-  const SimulatorStatus status = backend.status();
-  const long physicsSteps = backend.runner().physicsSteps(),
-             controlCycles = session.counters().cycles;
-  const double wall =
-      std::chrono::duration<double>(std::chrono::steady_clock::now() - wall0).count();
-  const double simulated = sim.state().time;
-  const double rtf = wall > 0 ? simulated / wall : 0.0;
-
-  // The measures over the record (session/measures.hpp).
-  const SessionRecord& rec = session.record();
-  const TensionExtrema tension = tensionExtrema(rec);
-  const TrackingErrors te = trackingErrors(model.motion(), rec);
-  const BlockGuideAngle blockAngle = blockGuideAngle(model, rec);
-  // ISO 9283 poses: the controller's, or the exercise's rest points at every cycle.
-  std::vector<PoseVisit> events = ctl->events();
-  if (!ctl->schedulesMeasures())
-    for (const PoseVisit& v : restPointVisits(traj, a.repeat, ro.control_period, rec.rows()))
-      events.push_back(v);
-  const std::vector<PoseMeasure> measures = poseMeasures(model.motion(), rec, events);
-  const std::vector<std::string> isoLines = poseLines(model, measures);
-
-  Report rep;
-  bool ctlOk = true;
-  ctl->report(rep, ctlOk);
+int cmdSimulate(const SimulateArgs& a) {
+  const RobotModel model = loadRobot(a.robot.robot);
+  const std::string exName =
+      a.exercise.empty() ? defaultSimulationExercise(a.controller) : a.exercise;
+  if (exName.empty()) throw Error("--exercise: required for --controller " + a.controller);
+  Trajectory traj;
+  try {
+    traj = loadSimulationExercise(exName);
+  } catch (const Error& e) {
+    throw Error(std::string("--exercise: ") + e.what());
+  }
+  const SimulationOptions o = simulationOptions(a, model);
+  const SimulationResult r = simulateExercise(model, traj, exName, o);
+  const SessionRecord& rec = r.record;
+  const std::vector<std::string> isoLines = poseLines(model, r.pose_measures);
 
   std::vector<std::string> files;
   if (!a.out.empty() && rec.rows() > 0) {
@@ -421,64 +404,34 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
     writePlots(a.out, model, exName, plot);
     for (const char* p : {"_path", "_errors", "_tensions"})
       for (const char* e : {".png", ".svg"}) files.push_back(a.out + p + e);
-    for (const auto& f : ctl->plots(a.out, plot.t, plot.simulated, plot.extra)) files.push_back(f);
+    std::vector<std::string> more;
+    if (a.controller == "tunnel") more = tunnelPlots(a.out, r, plot);
+    if (a.controller == "wall") more = wallPlots(a.out, r, traj, plot);
+    files.insert(files.end(), more.begin(), more.end());
   }
   if (!a.animate.empty() && rec.rows() > 0) {
     animateRobot(model, recordAnimation(model, rec),
-                 runTitle(model, exName, a.controller + " controller"), a.animate);
+                 runTitle(r.robot, exName, a.controller + " controller"), a.animate);
     files.push_back(a.animate + ".gif");
   }
-  RunLimits limits;
-  const int ntr = translationDof(model.motion());
-  limits.max_position_error =
-      !std::isnan(a.max_error_mm) ? a.max_error_mm * 1e-3
-      : ctl->tracksReference()
-          ? 0.05
-          : (model.workspaceMax().head(ntr) - model.workspaceMin().head(ntr)).norm();
-  limits.max_orientation_error = a.max_angle_error * kDeg;
-  limits.f_max = ctl->tensionLimits();
-  const RunVerdict verdict = judgeRun(model, rec, limits);
-  const bool ok = status == SimulatorStatus::Ok && ctlOk && verdict.ok();
 
   if (a.robot.json) {
-    json j = {{"robot", model.name()},
-              {"exercise", exName},
-              {"controller", a.controller},
-              {"physics_rate", a.physics_rate},
-              {"control_rate", a.control_rate},
-              {"hand", hand},
-              {"plane_tilt", model.planeTilt()},
-              {"cable_damping_time", so.cable_damping_time},
-              {"viscous_friction", so.viscous_friction},
-              {"repeat", a.repeat},
-              {"duration", duration},
-              {"simulated_time", simulated},
-              {"wall_time", wall},
-              {"real_time_factor", rtf},
-              {"status", toString(status)},
-              {"ok", ok},
-              {"verdict", verdictJson(model, verdict)},
-              {"physics_steps", physicsSteps},
-              {"control_cycles", controlCycles},
-              {"tracking", toJson(te)},
-              {"pose_measures", toJson(model.motion(), measures)},
-              {"files", files}};
-    j.update(toJson(model, tension));
-    if (blockAngle.active) j["block_cable_max_angle_deg"] = blockAngle.max_angle / kDeg;
-    j.update(rep.json);
+    json j = toJson(model, o, r);
+    j["files"] = files;
     printJson(j);
-    return ok ? 0 : 1;
+    return r.ok ? 0 : 1;
   }
+  const TrackingErrors& te = r.tracking;
   fmt::print(
       "simulate {} on exercise {}: {} controller, physics {} Hz, control {} Hz, hand {}, table "
       "tilt {} deg\n",
-      model.name(), exName, a.controller, num(a.physics_rate), num(a.control_rate), hand,
-      num(model.planeTilt() / kDeg));
+      r.robot, exName, a.controller, num(a.physics_rate), num(a.control_rate), r.hand,
+      num(r.plane_tilt / kDeg));
   fmt::print("plant: cable damping time {} ms, viscous winch friction {} N m s/rad\n",
-             num(so.cable_damping_time * 1e3, 4), num(so.viscous_friction));
-  fmt::print("simulated {} s in {} s wall time: real-time factor {}\n", num(simulated),
-             num(wall, 3), num(rtf, 3));
-  if (status != SimulatorStatus::Ok) fmt::print("simulator stopped: {}\n", toString(status));
+             num(r.cable_damping_time * 1e3, 4), num(r.viscous_friction));
+  fmt::print("simulated {} s in {} s wall time: real-time factor {}\n", num(r.simulated_time),
+             num(r.wall_time, 3), num(r.wall_time > 0 ? r.simulated_time / r.wall_time : 0.0, 3));
+  if (r.status != SimulatorStatus::Ok) fmt::print("simulator stopped: {}\n", toString(r.status));
   fmt::print("tracking error        mean abs        RMS         SD        max\n");
   fmt::print("  position (mm)   {:>10} {:>10} {:>10} {:>10}\n",
              num(te.position.mean_absolute * 1e3, 4), num(te.position.rms * 1e3, 4),
@@ -497,22 +450,21 @@ int cmdSimulate(const SimulateArgs& a, bool handGiven) {
   } else if (a.repeat < 2) {
     fmt::print("ISO 9283 AP/RP: run --repeat N (N >= 2) cycles to measure them\n");
   }
-  fmt::print("max tension {} N (cable {}); min tension {} N\n", num(tension.max, 4),
-             model.cable(tension.max_cable).name, num(tension.min, 4));
-  if (blockAngle.active)
+  fmt::print("max tension {} N (cable {}); min tension {} N\n", num(r.tension.max, 4),
+             model.cable(r.tension.max_cable).name, num(r.tension.min, 4));
+  if (r.block_angle.active)
     fmt::print("cables on moving blocks: largest angle from the guide's normal {} deg (3.24)\n",
-               num(blockAngle.max_angle / kDeg, 4));
-  for (const auto& l : rep.lines) fmt::print("{}\n", l);
+               num(r.block_angle.max_angle / kDeg, 4));
+  for (const auto& l : r.summary) fmt::print("{}\n", l);
   for (const auto& f : files) fmt::print("wrote {}\n", f);
-  for (const RunFinding& f : verdict.notes) fmt::print("note: {}\n", findingText(model, f));
-  for (const RunFinding& f : verdict.findings) fmt::print("FAILED: {}\n", findingText(model, f));
-  if (status != SimulatorStatus::Ok)
-    fmt::print("FAILED: the simulator stopped ({})\n", toString(status));
-  if (!ctlOk) fmt::print("FAILED: the controller reported faults (above)\n");
-  fmt::print("verdict: {}\n", ok ? "ok" : "FAILED");
-  return ok ? 0 : 1;
+  for (const RunFinding& f : r.verdict.notes) fmt::print("note: {}\n", findingText(model, f));
+  for (const RunFinding& f : r.verdict.findings) fmt::print("FAILED: {}\n", findingText(model, f));
+  if (r.status != SimulatorStatus::Ok)
+    fmt::print("FAILED: the simulator stopped ({})\n", toString(r.status));
+  if (!r.controller_ok) fmt::print("FAILED: the controller reported faults (above)\n");
+  fmt::print("verdict: {}\n", r.ok ? "ok" : "FAILED");
+  return r.ok ? 0 : 1;
 }
-
 }  // namespace
 
 void addSimulateCommands(CLI::App& app, int& rc) {
@@ -619,7 +571,7 @@ void addSimulateCommands(CLI::App& app, int& rc) {
                 "tunnel: one target x,y (mm; default: the exercise's rest points in turn)");
   c->add_option("--wall-angle", a->wall_angle_deg, "wall: polar angle of the boundary (deg)")
       ->capture_default_str();
-  c->callback([a, c, &rc] { rc = cmdSimulate(*a, c->count("--hand") > 0); });
+  c->callback([a, &rc] { rc = cmdSimulate(*a); });
 }
 
 }  // namespace cablekit::cli

@@ -326,6 +326,20 @@ void pathPlot(const std::vector<PathSeries>& all, int dims, const std::array<std
     lo.xlabel = names[0] + " [mm]", lo.ylabel = names[1] + " [mm]";
     lo.key = "outside right top";  // beside the path, not over it
     lo.equal_aspect = true;
+    // A square frame of one span on both axes (at least 20 mm), as the projections of a spatial
+    // path: a path much taller than wide keeps a readable width and its tick labels apart.
+    double x0 = 1e300, x1 = -1e300, y0 = 1e300, y1 = -1e300;
+    for (const LineSeries& l : ls)
+      for (size_t i = 0; i < l.x.size(); ++i)
+        if (std::isfinite(l.x[i]) && std::isfinite(l.y[i]))
+          x0 = std::min(x0, l.x[i]), x1 = std::max(x1, l.x[i]), y0 = std::min(y0, l.y[i]),
+          y1 = std::max(y1, l.y[i]);
+    if (x1 >= x0 && lo.xrange[0] == lo.xrange[1] && lo.yrange[0] == lo.yrange[1]) {
+      const double span = std::max(20.0, 1.15 * std::max(x1 - x0, y1 - y0));
+      const double cx = 0.5 * (x0 + x1), cy = 0.5 * (y0 + y1);
+      lo.xrange = {cx - span / 2, cx + span / 2};
+      lo.yrange = {cy - span / 2, cy + span / 2};
+    }
     linePlot(ls, stem, lo);
     return;
   }

@@ -6,3 +6,5 @@ target_include_directories(cablekit_json PUBLIC
   $<BUILD_INTERFACE:${CMAKE_CURRENT_SOURCE_DIR}/include>)
 target_link_libraries(cablekit_json PUBLIC cablekit::cablekit nlohmann_json::nlohmann_json
                       PRIVATE cablekit_warnings)
+# Linked into the Python module (a shared object) as well as the command.
+set_target_properties(cablekit_json PROPERTIES POSITION_INDEPENDENT_CODE ON)

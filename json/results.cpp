@@ -1,6 +1,9 @@
 // The JSON form of results (results.hpp).
 #include "cablekit_json/results.hpp"
 
+#include <cmath>
+#include <numbers>
+
 namespace cablekit {
 namespace {
 
@@ -92,6 +95,65 @@ nlohmann::json summaryJson(const Session& s, SessionStatus status) {
           {"controller",
            {{"type", toString(c.spec().type)}, {"counters", toJson(c.spec(), c.counters())}}},
           {"ok", status == SessionStatus::Ok && c.counters().faults == 0}};
+}
+
+nlohmann::json toJson(const RobotModel& model, const RunVerdict& v) {
+  const auto names = poseCoordinateNames(model.motion());
+  auto list = [&](const std::vector<RunFinding>& fs) {
+    nlohmann::json out = nlohmann::json::array();
+    for (const RunFinding& f : fs) {
+      // The record's t is a sum of periods: to the microsecond, not 17 digits of its rounding.
+      nlohmann::json j = {{"kind", toString(f.kind)},
+                          {"first_time", std::round(f.first_time * 1e6) / 1e6},
+                          {"cycles", f.rows},
+                          {"longest", std::round(f.longest * 1e6) / 1e6},
+                          {"worst", f.worst}};
+      if (f.kind == RunFindingKind::SlackCable || f.kind == RunFindingKind::AboveMaxTension)
+        j["cable"] = model.cable(f.index).name;
+      if (f.kind == RunFindingKind::OutsideWorkspace)
+        j["coordinate"] = names[static_cast<size_t>(f.index)];
+      out.push_back(j);
+    }
+    return out;
+  };
+  return {{"ok", v.ok()}, {"findings", list(v.findings)}, {"notes", list(v.notes)}};
+}
+
+nlohmann::json toJson(const RobotModel& model, const SimulationOptions& o,
+                      const SimulationResult& r) {
+  nlohmann::json j = {{"robot", r.robot},
+                      {"exercise", r.exercise},
+                      {"controller", r.controller},
+                      {"physics_rate", o.physics_rate},
+                      {"control_rate", o.control_rate},
+                      {"hand", r.hand},
+                      {"plane_tilt", r.plane_tilt},
+                      {"cable_damping_time", r.cable_damping_time},
+                      {"viscous_friction", r.viscous_friction},
+                      {"repeat", o.repeat},
+                      {"duration", r.duration},
+                      {"simulated_time", r.simulated_time},
+                      {"wall_time", r.wall_time},
+                      {"real_time_factor", r.wall_time > 0 ? r.simulated_time / r.wall_time : 0.0},
+                      {"status", toString(r.status)},
+                      {"ok", r.ok},
+                      {"verdict", toJson(model, r.verdict)},
+                      {"physics_steps", r.physics_steps},
+                      {"control_cycles", r.control_cycles},
+                      {"tracking", toJson(r.tracking)},
+                      {"pose_measures", toJson(model.motion(), r.pose_measures)}};
+  j.update(toJson(model, r.tension));
+  if (r.block_angle.active)
+    j["block_cable_max_angle_deg"] = r.block_angle.max_angle * 180.0 / std::numbers::pi;
+  j.update(toJson(r.spec, r.counters));
+  for (const ReportEntry& e : r.figures) {
+    nlohmann::json* at = &j;
+    std::string key = e.key;
+    for (size_t dot; (dot = key.find('.')) != std::string::npos; key = key.substr(dot + 1))
+      at = &(*at)[key.substr(0, dot)];
+    std::visit([&](const auto& v) { (*at)[key] = v; }, e.value);
+  }
+  return j;
 }
 
 }  // namespace cablekit

@@ -11,7 +11,7 @@ find_package(pybind11 2.10 CONFIG REQUIRED)
 pybind11_add_module(cablekit_python MODULE NO_EXTRAS cablekit_module.cpp)
 set_target_properties(cablekit_python PROPERTIES OUTPUT_NAME cablekit
                       LIBRARY_OUTPUT_DIRECTORY ${CMAKE_CURRENT_BINARY_DIR}/module)
-target_link_libraries(cablekit_python PRIVATE cablekit::cablekit cablekit_warnings)
+target_link_libraries(cablekit_python PRIVATE cablekit::cablekit cablekit::json cablekit_warnings)
 # The type stubs beside the module, where type checkers and editors look for them.
 add_custom_command(TARGET cablekit_python POST_BUILD
   COMMAND ${CMAKE_COMMAND} -E copy ${CMAKE_CURRENT_SOURCE_DIR}/cablekit.pyi

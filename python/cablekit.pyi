@@ -188,37 +188,66 @@ class Trajectory:
     def poses(self) -> Array: ...
     def sample(self, times: ArrayLike) -> Tuple[Array, Array, Array]: ...
 
+def simulation_defaults() -> Dict[str, Any]:
+    """The keyword arguments of simulate() and their defaults (None: unset, the controller's own
+    default)."""
+
 def simulate(
     robot: Robot,
-    exercise: Union[str, Trajectory],
+    exercise: Union[str, Trajectory, None] = None,
+    *,
     controller: str = "joint",
-    duration: float = 0.0,
     physics_rate: float = 10000.0,
     control_rate: float = 1000.0,
+    duration: float = 0.0,
+    repeat: int = 1,
+    tilt: Optional[float] = None,
+    cable_damping: Optional[float] = None,
+    friction: Optional[float] = None,
+    check: bool = True,
+    max_error: Optional[float] = None,
+    max_angle_error: float = 0.5235987755982988,
+    blocks: Sequence[float] = (),
+    track_blocks: bool = False,
+    hand: str = "",
+    hand_start: float = 1.0,
+    hand_end: float = 2.0,
+    hand_force: float = 5.0,
+    hand_stiffness: float = 100000.0,
+    hand_damping: float = 300.0,
     feed_forward: str = "dynamic",
     bandwidth: float = 25.0,
     torque_limit: float = 10.0,
-    stiffness: float = 2000.0,
-    damping: float = 0.0,
-    velocity_filter: float = 50.0,
+    drive: str = "torque",
+    supply: float = 12.0,
+    bridge_drop: float = 2.0,
+    current_limit: float = 2.0,
+    pwm_bits: int = 8,
     scaling: str = "scale_about_base",
     gravity_compensation: bool = True,
-    cable_damping: Optional[float] = None,
-    friction: Optional[float] = None,
-    max_position_error: float = 0.05,
-    max_orientation_error: float = 0.5235987755982988,
-    check: bool = True,
+    stiffness: float = 2000.0,
+    damping: Optional[float] = None,
+    velocity_filter: float = 50.0,
+    tension_lag: Optional[float] = None,
+    f_min: Optional[float] = None,
+    f_max: Optional[float] = None,
+    wall_stiffness: Optional[float] = None,
+    tunnel_time: float = 4.0,
+    delay1: float = 2.0,
+    delay2: float = 1.0,
+    radius: float = 0.02,
+    start: Optional[Tuple[float, float]] = None,
+    target: Optional[Tuple[float, float]] = None,
+    wall_angle: float = 2.0943951023931953,
 ) -> Dict[str, Any]:
-    """Follows an exercise (built-in name, file or Trajectory) with a controller (joint:
-    feed-forward + PID per motor; force: operational PD in torque mode) on the simulated robot,
-    as `cablekit simulate` does: a dict with the record (t, reference, simulated, tension), the
-    tracking errors (m, rad), the verdict (ok, findings, notes) and counters.
+    """Follows an exercise (built-in name, file or Trajectory; None: the controller's default)
+    with a controller (joint, force, tunnel, wall) on the simulated robot, as `cablekit simulate`
+    does (the same library call, simulateExercise); keyword arguments are the fields of
+    SimulationOptions in SI units (None: unset, the controller's default).
 
-    Keys: robot, exercise, controller, duration, physics_steps, cable_damping_time,
-    viscous_friction, status, ok; t (n,), reference and simulated (n, dof), tension (n, cables);
-    tracking {position, orientation: {count, mean_absolute, rms, standard_deviation,
-    max_absolute}}; findings and notes [{kind, first_time, cycles, longest, worst, cable?,
-    coordinate?}]; counters {cycles, saturated, faults, first_fault}."""
+    Returns the command's JSON document (docs/simulate.md) as a dict, plus t (n,), reference and
+    simulated (n, dof), tension (n, cables), extra (n, len(extra_columns)), extra_columns,
+    findings and notes (the verdict's), summary (the report's lines)."""
 
 def import_caspr(
     file: str, cables: str = "", cable_set: str = "", name: str = ""

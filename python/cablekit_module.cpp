@@ -8,6 +8,7 @@
 #include <pybind11/pybind11.h>
 #include <pybind11/stl.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <limits>
@@ -17,9 +18,11 @@
 #include <span>
 #include <sstream>
 #include <string>
+#include <type_traits>
 #include <vector>
 
 #include "cablekit/cablekit.hpp"
+#include "cablekit_json/results.hpp"
 
 namespace py = pybind11;
 using namespace cablekit;
@@ -370,211 +373,154 @@ TaskEvaluator makeEvaluator(const DesignFamily& family, const std::string& exerc
 }
 
 // ---------------------------------------------------------------------------------------------
-// simulate: an exercise followed by a library controller on the simulated robot, the pieces
-// `cablekit simulate` puts together (apps/cmd_simulate.cpp, whose defaults these are): the plant
-// of plantOptions on a RunnerBackend with ideal sensors and no hand, the controller of
-// makeController reset at rest at the exercise's start with its warm-start tensions, a Session
-// without the tension clamp, the record's reference the exercise at the simulator's time, and the
-// session measures (trackingErrors, judgeRun).
+// simulate: the library's simulateExercise (session/simulation.hpp), which `cablekit simulate`
+// runs too: keyword arguments are the fields of SimulationOptions (SI units), the result the
+// command's JSON document (cablekit_json) with the record as arrays.
 
-struct SimulateOptions {
-  std::string controller = "joint";
-  double duration = 0.0, physics_rate = 10000.0, control_rate = 1000.0;
-  std::string feed_forward = "dynamic";
-  double bandwidth = 25.0, torque_limit = 10.0;
-  double stiffness = 2000.0, damping = 0.0, velocity_filter = 50.0;
-  std::string scaling = "scale_about_base";
-  bool gravity_compensation = true;
-  std::optional<double> cable_damping, friction;  ///< Unset: plantOptions' values.
-  double max_position_error = 0.05, max_orientation_error = 30.0 * std::numbers::pi / 180.0;
-  bool check = true;
-};
+/// Sets one SimulationOptions field from a keyword argument.
+using Setter = void (*)(SimulationOptions&, const py::handle&);
 
-struct SimulateOutcome {
-  long rows = 0;
-  int dof = 0, cables = 0;
-  std::vector<double> t, reference, simulated, tension;
-  TrackingErrors tracking;
-  RunVerdict verdict;
-  SimulatorStatus status = SimulatorStatus::Ok;
-  ControllerCounters counters;
-  double duration = 0.0, cable_damping_time = 0.0, viscous_friction = 0.0;
-  long physics_steps = 0;
-  bool ok = false;
-};
-
-// The record's reference: the exercise at the simulator's time from its start, as the command's
-// joint and force controllers record it.
-class ExerciseHooks final : public SessionHooks {
- public:
-  ExerciseHooks(const Trajectory& t, const Simulator& sim) : t_(t), sim_(sim) {}
-  void observe(const Session&, Pose& reference, std::span<double>) noexcept override {
-    t_.evaluate(t_.startTime() + sim_.state().time, now_, hint_);
-    reference = now_.pose;
+template <auto Field>
+void setField(SimulationOptions& o, const py::handle& v) {
+  using T = std::remove_reference_t<decltype(o.*Field)>;
+  if constexpr (std::is_same_v<T, std::optional<Vec2>>) {
+    if (v.is_none()) {
+      o.*Field = std::nullopt;
+      return;
+    }
+    const auto xy = v.cast<std::vector<double>>();
+    if (xy.size() != 2)
+      throw Error("needs (x, y) in m, got " + std::to_string(xy.size()) + " numbers");
+    o.*Field = Vec2(xy[0], xy[1]);
+  } else if constexpr (std::is_same_v<T, BlockVector>) {
+    const auto b = v.cast<std::vector<double>>();
+    o.*Field = Eigen::Map<const Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size()));
+  } else if constexpr (std::is_same_v<T, double>) {
+    o.*Field = v.is_none() ? SimulationOptions::kUnset : v.cast<double>();
+  } else {
+    o.*Field = v.cast<T>();
   }
+}
 
- private:
-  const Trajectory& t_;
-  const Simulator& sim_;
-  TrajectoryState now_;
-  int hint_ = 0;
+template <auto Field>
+py::object getField(const SimulationOptions& o) {
+  const auto& v = o.*Field;
+  using T = std::decay_t<decltype(v)>;
+  if constexpr (std::is_same_v<T, double>)
+    return std::isnan(v) ? py::none() : py::object(py::float_(v));
+  else if constexpr (std::is_same_v<T, std::optional<Vec2>>)
+    return v ? py::object(py::make_tuple((*v)[0], (*v)[1])) : py::none();
+  else if constexpr (std::is_same_v<T, BlockVector>)
+    return py::tuple();
+  else
+    return py::cast(v);
+}
+
+/// A keyword of simulate(): its SimulationOptions field's name, setter and getter.
+struct Keyword {
+  const char* name;
+  Setter set;
+  py::object (*get)(const SimulationOptions&);
 };
 
-FeedForward parseFeedForward(const std::string& s) {
-  if (s == "none") return FeedForward::None;
-  if (s == "static") return FeedForward::Static;
-  if (s == "dynamic") return FeedForward::Dynamic;
-  throw Error("simulate: feed_forward '" + s + "': none, static or dynamic");
-}
-
-SaturationMode parseSaturation(const std::string& s) {
-  for (SaturationMode m : {SaturationMode::None, SaturationMode::Clamp, SaturationMode::Scale,
-                           SaturationMode::ScaleAboutBase})
-    if (s == toString(m)) return m;
-  throw Error("simulate: scaling '" + s + "': none, clamp, scale or scale_about_base");
-}
-
-std::string number(double v) {
-  std::ostringstream s;
-  s << v;
-  return s.str();
-}
-
-// Runs without the GIL: touches no Python object.
-SimulateOutcome runSimulation(const RobotModel& model, const Trajectory& traj,
-                              const std::string& exercise, const SimulateOptions& o) {
-  const auto type = parseControllerType(o.controller);
-  if (!type || (*type != ControllerType::Joint && *type != ControllerType::Force))
-    throw Error("simulate: controller '" + o.controller +
-                "': joint or force (tunnel and wall: cablekit simulate)");
-  if (traj.motion() != model.motion())
-    throw Error("simulate: exercise " + exercise + ": a " + fileName(traj.motion()) +
-                " trajectory, but robot " + model.name() + " moves as " + fileName(model.motion()));
-  if (!(std::isfinite(o.physics_rate) && o.physics_rate > 0))
-    throw Error("simulate: physics_rate " + number(o.physics_rate) + ": must be > 0 (Hz)");
-  if (!(std::isfinite(o.control_rate) && o.control_rate > 0 && o.control_rate <= o.physics_rate))
-    throw Error("simulate: control_rate " + number(o.control_rate) +
-                ": must be > 0 and at most physics_rate (Hz)");
-  if (!(std::isfinite(o.duration) && o.duration >= 0))
-    throw Error("simulate: duration " + number(o.duration) +
-                ": must be >= 0 (s; 0: the whole exercise)");
-  if (o.check) {
-    const ExerciseCheck chk = checkExercise(model, traj);
-    if (!chk.ok())
-      throw Error("simulate: exercise " + exercise + ": robot " + model.name() +
-                  " cannot follow it: it " + chk.failure() + " (check=False runs it anyway)");
+/// The keyword arguments of simulate(): every field of SimulationOptions but the spelling.
+const std::vector<Keyword>& simulateKeywords() {
+  using O = SimulationOptions;
+#define CABLEKIT_KEYWORD(f)                    \
+  Keyword {                                    \
+#f, &setField < &O::f>, &getField < &O::f> \
   }
-  const DriveMap drives = [&] {
+  static const std::vector<Keyword> k = {
+      CABLEKIT_KEYWORD(controller),
+      CABLEKIT_KEYWORD(physics_rate),
+      CABLEKIT_KEYWORD(control_rate),
+      CABLEKIT_KEYWORD(duration),
+      CABLEKIT_KEYWORD(repeat),
+      CABLEKIT_KEYWORD(tilt),
+      CABLEKIT_KEYWORD(cable_damping),
+      CABLEKIT_KEYWORD(friction),
+      CABLEKIT_KEYWORD(check),
+      CABLEKIT_KEYWORD(max_error),
+      CABLEKIT_KEYWORD(max_angle_error),
+      CABLEKIT_KEYWORD(blocks),
+      CABLEKIT_KEYWORD(track_blocks),
+      CABLEKIT_KEYWORD(hand),
+      CABLEKIT_KEYWORD(hand_start),
+      CABLEKIT_KEYWORD(hand_end),
+      CABLEKIT_KEYWORD(hand_force),
+      CABLEKIT_KEYWORD(hand_stiffness),
+      CABLEKIT_KEYWORD(hand_damping),
+      CABLEKIT_KEYWORD(feed_forward),
+      CABLEKIT_KEYWORD(bandwidth),
+      CABLEKIT_KEYWORD(torque_limit),
+      CABLEKIT_KEYWORD(drive),
+      CABLEKIT_KEYWORD(supply),
+      CABLEKIT_KEYWORD(bridge_drop),
+      CABLEKIT_KEYWORD(current_limit),
+      CABLEKIT_KEYWORD(pwm_bits),
+      CABLEKIT_KEYWORD(scaling),
+      CABLEKIT_KEYWORD(gravity_compensation),
+      CABLEKIT_KEYWORD(stiffness),
+      CABLEKIT_KEYWORD(damping),
+      CABLEKIT_KEYWORD(velocity_filter),
+      CABLEKIT_KEYWORD(tension_lag),
+      CABLEKIT_KEYWORD(f_min),
+      CABLEKIT_KEYWORD(f_max),
+      CABLEKIT_KEYWORD(wall_stiffness),
+      CABLEKIT_KEYWORD(tunnel_time),
+      CABLEKIT_KEYWORD(delay1),
+      CABLEKIT_KEYWORD(delay2),
+      CABLEKIT_KEYWORD(radius),
+      CABLEKIT_KEYWORD(start),
+      CABLEKIT_KEYWORD(target),
+      CABLEKIT_KEYWORD(wall_angle),
+  };
+#undef CABLEKIT_KEYWORD
+  return k;
+}
+
+SimulationOptions simulateOptions(const py::kwargs& kw) {
+  SimulationOptions o;
+  for (const auto& [key, value] : kw) {
+    const auto name = key.cast<std::string>();
+    const auto& k = simulateKeywords();
+    const auto it =
+        std::find_if(k.begin(), k.end(), [&](const Keyword& e) { return name == e.name; });
+    if (it == k.end()) throw py::type_error("simulate: unknown keyword argument '" + name + "'");
     try {
-      return DriveMap(model);
+      it->set(o, value);
     } catch (const Error& e) {
-      throw Error("simulate: robot " + model.name() +
-                  " has no usable winch data for the simulator: " + e.what());
+      throw Error(name + ": " + e.what());
+    } catch (const py::cast_error&) {
+      throw py::type_error("simulate: " + name + ": wrong type (" +
+                           py::str(py::type::of(value)).cast<std::string>() + ")");
     }
-  }();
-  SimulatorOptions so;
-  so.time_step = 1.0 / o.physics_rate;
-  so = plantOptions(model, so);
-  if (o.cable_damping) so.cable_damping_time = *o.cable_damping;
-  if (o.friction) so.viscous_friction = *o.friction;
-  Simulator sim(model, so);
-  RunOptions ro;
-  ro.control_period = 1.0 / o.control_rate;
-  if (const std::string bad = ro.validate(so.time_step); !bad.empty())
-    throw Error("simulate: control_rate, physics_rate: " + bad);
-
-  ControllerSpec spec;
-  spec.type = *type;
-  spec.period = ro.control_period;
-  spec.blocks = model.homeBlocks();
-  spec.winch_inertia_if_unknown = sim.options().winch_inertia_if_unknown;
-  spec.dc_motor = sim.options().dc_motor;
-  spec.feed_forward = parseFeedForward(o.feed_forward);
-  spec.bandwidth = o.bandwidth;
-  spec.torque_limit = o.torque_limit;
-  spec.stiffness = o.stiffness;
-  spec.damping = o.damping;
-  spec.velocity_filter = o.velocity_filter;
-  spec.force.saturation = parseSaturation(o.scaling);
-  spec.force.gravity_compensation = o.gravity_compensation;
-  const std::unique_ptr<Controller> ctl = makeController(model, drives, spec);
-  RunLimits limits;
-  limits.max_position_error = o.max_position_error;
-  limits.max_orientation_error = o.max_orientation_error;
-  if (const auto* fc = dynamic_cast<const ForceControllerBase*>(ctl.get()))
-    limits.f_max = fc->distribution().fMax();  // the tensions the controller works to
-  if (const std::string bad = limits.validate(model.numCables()); !bad.empty())
-    throw Error("simulate: " + bad);
-  ControllerGoal goal;
-  goal.kind = ControllerGoal::Kind::Trajectory;
-  goal.trajectory = &traj;
-  ctl->setGoal(goal, 0.0);
-  TrajectoryState start;
-  traj.evaluate(traj.startTime(), start);
-  CableVector f0;
-  try {
-    f0 = ctl->start(start.pose);
-  } catch (const Error& e) {
-    throw Error("simulate: exercise " + exercise + ": " + e.what());
   }
-  sim.reset(start.pose, f0, spec.blocks);
-
-  RunnerBackend backend(sim, ro);
-  SessionOptions so_session;
-  so_session.duration = o.duration > 0 ? o.duration : traj.duration();
-  so_session.limits = TensionLimitMode::None;
-  ExerciseHooks hooks(traj, sim);
-  Session session(model, drives, backend, *ctl, so_session, &hooks);
-  session.run();
-
-  SimulateOutcome out;
-  const SessionRecord& rec = session.record();
-  out.rows = rec.rows();
-  out.dof = model.dof();
-  out.cables = model.numCables();
-  const RecordChannel &t = *rec.channel("t"), &ref = *rec.channel("reference"),
-                      &simu = *rec.channel("simulated"), &f = *rec.channel("tension");
-  for (long k = 0; k < rec.rows(); ++k) {
-    out.t.push_back(rec.at(k, t, 0));
-    for (int i = 0; i < out.dof; ++i) {
-      out.reference.push_back(rec.at(k, ref, i));
-      out.simulated.push_back(rec.at(k, simu, i));
-    }
-    for (int i = 0; i < out.cables; ++i) out.tension.push_back(rec.at(k, f, i));
-  }
-  out.tracking = trackingErrors(model.motion(), rec);
-  out.verdict = judgeRun(model, rec, limits);
-  out.status = backend.status();
-  out.counters = ctl->counters();
-  out.duration = so_session.duration;
-  out.cable_damping_time = so.cable_damping_time;
-  out.viscous_friction = so.viscous_friction;
-  out.physics_steps = backend.runner().physicsSteps();
-  out.ok = out.status == SimulatorStatus::Ok && out.counters.faults == 0 && out.verdict.ok();
-  return out;
+  return o;
 }
 
-py::dict statisticsDict(const ErrorStatistics& s) {
-  return py::dict("count"_a = s.count, "mean_absolute"_a = s.mean_absolute, "rms"_a = s.rms,
-                  "standard_deviation"_a = s.standard_deviation, "max_absolute"_a = s.max_absolute);
+/// A record channel as an (rows, width) array, or (rows,) for a width of one.
+py::array recordArray(const SessionRecord& rec, const char* channel, bool column) {
+  const RecordChannel& c = *rec.channel(channel);
+  const auto n = static_cast<py::ssize_t>(rec.rows()), m = static_cast<py::ssize_t>(c.width());
+  std::vector<double> v;
+  v.reserve(static_cast<size_t>(n * m));
+  for (long k = 0; k < rec.rows(); ++k)
+    for (int i = 0; i < c.width(); ++i) v.push_back(rec.at(k, c, i));
+  if (column) return ownedArray(std::move(v), {n});
+  return ownedArray(std::move(v), {n, m});
 }
 
-py::list findingsList(const RobotModel& model, const std::vector<RunFinding>& fs) {
-  const auto names = poseCoordinateNames(model.motion());
-  py::list out;
-  for (const RunFinding& f : fs) {
-    py::dict d("kind"_a = toString(f.kind), "first_time"_a = f.first_time, "cycles"_a = f.rows,
-               "longest"_a = f.longest, "worst"_a = f.worst);
-    if (f.kind == RunFindingKind::SlackCable || f.kind == RunFindingKind::AboveMaxTension)
-      d["cable"] = model.cable(f.index).name;
-    if (f.kind == RunFindingKind::OutsideWorkspace)
-      d["coordinate"] = names[static_cast<size_t>(f.index)];
-    out.append(d);
-  }
-  return out;
+/// The default of every keyword of simulate() (None: unset).
+py::dict simulationDefaults() {
+  const SimulationOptions o;
+  py::dict d;
+  for (const Keyword& k : simulateKeywords()) d[k.name] = k.get(o);
+  return d;
 }
 
-py::dict simulate(const RobotPtr& robot, const py::object& exercise, const SimulateOptions& o) {
+py::dict simulate(const RobotPtr& robot, const py::object& exercise, const py::kwargs& kw) {
+  SimulationOptions o = simulateOptions(kw);
   std::shared_ptr<const Trajectory> traj;
   std::string name;
   if (py::isinstance<Trajectory>(exercise)) {
@@ -582,30 +528,31 @@ py::dict simulate(const RobotPtr& robot, const py::object& exercise, const Simul
     name = traj->info().name.empty() ? "<Trajectory>" : traj->info().name;
   } else if (py::isinstance<py::str>(exercise)) {
     name = exercise.cast<std::string>();
+  } else if (exercise.is_none()) {
+    name = defaultSimulationExercise(o.controller);
+    if (name.empty()) throw Error("exercise: required for controller " + o.controller);
   } else {
     throw py::type_error("simulate: exercise must be a name, a file path or a Trajectory");
   }
-  SimulateOutcome r;
+  SimulationResult r;
+  std::string doc;
   {
     py::gil_scoped_release release;
-    if (!traj) traj = std::make_shared<Trajectory>(loadTrajectory(name));
-    r = runSimulation(*robot, *traj, name, o);
+    if (!traj) traj = std::make_shared<Trajectory>(loadSimulationExercise(name));
+    r = simulateExercise(*robot, *traj, name, o);
+    doc = toJson(*robot, o, r).dump();
   }
-  const auto n = static_cast<py::ssize_t>(r.rows);
-  py::dict tracking("position"_a = statisticsDict(r.tracking.position),
-                    "orientation"_a = statisticsDict(r.tracking.orientation));
-  py::dict counters("cycles"_a = r.counters.cycles, "saturated"_a = r.counters.saturated,
-                    "faults"_a = r.counters.faults, "first_fault"_a = r.counters.first_fault);
-  return py::dict("robot"_a = robot->name(), "exercise"_a = name, "controller"_a = o.controller,
-                  "duration"_a = r.duration, "physics_steps"_a = r.physics_steps,
-                  "cable_damping_time"_a = r.cable_damping_time,
-                  "viscous_friction"_a = r.viscous_friction, "status"_a = toString(r.status),
-                  "ok"_a = r.ok, "t"_a = ownedArray(std::move(r.t), {n}),
-                  "reference"_a = ownedArray(std::move(r.reference), {n, r.dof}),
-                  "simulated"_a = ownedArray(std::move(r.simulated), {n, r.dof}),
-                  "tension"_a = ownedArray(std::move(r.tension), {n, r.cables}),
-                  "tracking"_a = tracking, "findings"_a = findingsList(*robot, r.verdict.findings),
-                  "notes"_a = findingsList(*robot, r.verdict.notes), "counters"_a = counters);
+  py::dict d = py::module_::import("json").attr("loads")(doc);
+  d["findings"] = d["verdict"]["findings"];
+  d["notes"] = d["verdict"]["notes"];
+  d["t"] = recordArray(r.record, "t", true);
+  d["reference"] = recordArray(r.record, "reference", false);
+  d["simulated"] = recordArray(r.record, "simulated", false);
+  d["tension"] = recordArray(r.record, "tension", false);
+  d["extra"] = recordArray(r.record, "extra", false);
+  d["extra_columns"] = r.extra_columns;
+  d["summary"] = r.summary;
+  return d;
 }
 
 }  // namespace
@@ -975,44 +922,15 @@ PYBIND11_MODULE(cablekit, m) {
           },
           "times"_a, "Poses, velocities and accelerations at the times, one row per time.");
 
-  m.def(
-      "simulate",
-      [](const RobotPtr& robot, const py::object& exercise, const std::string& controller,
-         double duration, double physics_rate, double control_rate, const std::string& ff,
-         double bandwidth, double torque_limit, double stiffness, double damping,
-         double velocity_filter, const std::string& scaling, bool gravity_compensation,
-         std::optional<double> cable_damping, std::optional<double> friction,
-         double max_position_error, double max_orientation_error, bool check) {
-        SimulateOptions o;
-        o.controller = controller;
-        o.duration = duration;
-        o.physics_rate = physics_rate;
-        o.control_rate = control_rate;
-        o.feed_forward = ff;
-        o.bandwidth = bandwidth;
-        o.torque_limit = torque_limit;
-        o.stiffness = stiffness;
-        o.damping = damping;
-        o.velocity_filter = velocity_filter;
-        o.scaling = scaling;
-        o.gravity_compensation = gravity_compensation;
-        o.cable_damping = cable_damping;
-        o.friction = friction;
-        o.max_position_error = max_position_error;
-        o.max_orientation_error = max_orientation_error;
-        o.check = check;
-        return simulate(robot, exercise, o);
-      },
-      "robot"_a, "exercise"_a, "controller"_a = "joint", "duration"_a = 0.0,
-      "physics_rate"_a = 10000.0, "control_rate"_a = 1000.0, "feed_forward"_a = "dynamic",
-      "bandwidth"_a = 25.0, "torque_limit"_a = 10.0, "stiffness"_a = 2000.0, "damping"_a = 0.0,
-      "velocity_filter"_a = 50.0, "scaling"_a = "scale_about_base", "gravity_compensation"_a = true,
-      "cable_damping"_a = py::none(), "friction"_a = py::none(), "max_position_error"_a = 0.05,
-      "max_orientation_error"_a = 30.0 * std::numbers::pi / 180.0, "check"_a = true,
-      "Follows an exercise (built-in name, file or Trajectory) with a controller (joint: "
-      "feed-forward + PID per motor; force: operational PD in torque mode) on the simulated "
-      "robot, as `cablekit simulate` does: a dict with the record (t, reference, simulated, "
-      "tension), the tracking errors (m, rad), the verdict (ok, findings, notes) and counters.");
+  m.def("simulation_defaults", &simulationDefaults,
+        "The keyword arguments of simulate() and their defaults (None: unset, the controller's "
+        "own default).");
+  m.def("simulate", &simulate, "robot"_a, "exercise"_a = py::none(),
+        "Follows an exercise (built-in name, file or Trajectory; None: the controller's default) "
+        "with a controller (joint, force, tunnel, wall) on the simulated robot, as `cablekit "
+        "simulate` does (the same library call); keyword arguments are the fields of "
+        "SimulationOptions in SI units. Returns the command's JSON document as a dict, with the "
+        "record as arrays (t, reference, simulated, tension, extra), findings and notes.");
 
   m.def(
       "import_caspr",

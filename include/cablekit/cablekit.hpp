@@ -52,6 +52,7 @@
 #include "cablekit/session/record.hpp"
 #include "cablekit/session/runner_backend.hpp"
 #include "cablekit/session/session.hpp"
+#include "cablekit/session/simulation.hpp"
 #include "cablekit/session/spsc_queue.hpp"
 #include "cablekit/statics/exercise_check.hpp"
 #include "cablekit/statics/tension_distribution.hpp"

@@ -161,7 +161,7 @@ def test_a_trajectory_object_runs_like_its_name(ennaiem, joint_run):
 
 def test_a_failing_run_reports_findings(ennaiem):
     # A tight divergence bound: the run is judged failed, from its first cycle above the bound.
-    r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=1.0, max_position_error=1e-7)
+    r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=1.0, max_error=1e-7)
     assert not r["ok"]
     kinds = [f["kind"] for f in r["findings"]]
     assert "position_diverged" in kinds
@@ -174,7 +174,7 @@ def test_a_failing_run_reports_findings(ennaiem):
 
 def test_a_failing_verdict_matches_the_command(ennaiem):
     # 0.01 mm: the joint run's error exceeds it for part of the run; both judge it diverged.
-    r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=2.0, max_position_error=1e-5)
+    r = cablekit.simulate(ennaiem, "ennaiem_figure8", duration=2.0, max_error=1e-5)
     cli = cli_simulate("ennaiem", "--exercise", "ennaiem_figure8", "--duration", "2",
                        "--max-error", "0.01")
     assert not r["ok"] and [f["kind"] for f in r["findings"]] == ["position_diverged"]
@@ -183,23 +183,108 @@ def test_a_failing_verdict_matches_the_command(ennaiem):
 
 
 def test_errors_carry_the_libraries_messages(ennaiem):
-    with pytest.raises(cablekit.Error, match="controller 'fast'"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", controller="fast")
-    with pytest.raises(cablekit.Error, match="control_rate 20000"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", control_rate=20000.0)
-    with pytest.raises(cablekit.Error, match="physics_rate -1"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", physics_rate=-1.0)
-    with pytest.raises(cablekit.Error, match="whole number of physics steps|physics step"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", control_rate=3000.0)
-    with pytest.raises(cablekit.Error, match="moves as"):
-        cablekit.simulate(cablekit.Robot("cube"), "ennaiem_figure8")
-    with pytest.raises(cablekit.Error, match="bandwidth"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", bandwidth=0.0)
-    with pytest.raises(cablekit.Error):
-        cablekit.simulate(ennaiem, "ennaiem_figure9")
-    with pytest.raises(cablekit.Error, match="viscous_friction"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", friction=float("nan"))
-    with pytest.raises(cablekit.Error, match="max_position_error"):
-        cablekit.simulate(ennaiem, "ennaiem_figure8", max_position_error=0.0)
+    # The library's messages, with the settings named as keywords (the command names options).
+    def raises(match, *args, **kw):
+        with pytest.raises(cablekit.Error, match=match):
+            cablekit.simulate(*args, **kw)
+
+    raises("^controller fast: unknown", ennaiem, "ennaiem_figure8", controller="fast")
+    raises("^control_rate 20000: must be > 0 and at most physics_rate", ennaiem,
+           "ennaiem_figure8", control_rate=20000.0)
+    raises("^physics_rate -1: must be > 0", ennaiem, "ennaiem_figure8", physics_rate=-1.0)
+    raises("whole number of physics steps", ennaiem, "ennaiem_figure8", control_rate=3000.0)
+    raises("^exercise ennaiem_figure8: a planar_rigid trajectory, but robot cube moves as",
+           cablekit.Robot("cube"), "ennaiem_figure8")
+    raises("^bandwidth 0: must be > 0", ennaiem, "ennaiem_figure8", bandwidth=0.0)
+    raises("ennaiem_figure9", ennaiem, "ennaiem_figure9")
+    raises("^friction -1: must be finite and >= 0", ennaiem, "ennaiem_figure8", friction=-1.0)
+    raises("^max_error 0: must be > 0", ennaiem, "ennaiem_figure8", max_error=0.0)
+    raises("^radius 0: must be > 0", cablekit.Robot("sophia3"), controller="tunnel", radius=0.0)
+    raises("^drive voltage: only for controller joint", ennaiem, "ennaiem_figure8",
+           controller="force", drive="voltage")
+    raises("^hand_start 3, hand_end 1: need 0 <= start < end", ennaiem, "ennaiem_figure8",
+           hand="push", hand_start=3.0, hand_end=1.0)
+    raises("^track_blocks: robot ennaiem has no moving blocks", ennaiem, "ennaiem_figure8",
+           track_blocks=True)
+    raises("^exercise: required for controller joint", ennaiem)
+    raises("^start: needs \\(x, y\\) in m", cablekit.Robot("sophia3"), controller="tunnel",
+           start=(0.1, 0.2, 0.3))
+    with pytest.raises(TypeError, match="unknown keyword argument 'bandwith'"):
+        cablekit.simulate(ennaiem, "ennaiem_figure8", bandwith=10.0)
+    with pytest.raises(TypeError, match="bandwidth: wrong type"):
+        cablekit.simulate(ennaiem, "ennaiem_figure8", bandwidth="fast")
     with pytest.raises(TypeError):
         cablekit.simulate(ennaiem, 42)
+
+
+# Runs not fed to the command above: each controller and each kind of setting, compared with the
+# command's whole JSON document (both run simulateExercise; only the wall time may differ).
+VOLATILE = {"wall_time", "real_time_factor", "files"}
+PYTHON_ONLY = {"t", "reference", "simulated", "tension", "extra", "extra_columns", "summary",
+               "findings", "notes"}
+
+
+def assert_same_document(py, cli):
+    mine = {k: v for k, v in py.items() if k not in VOLATILE | PYTHON_ONLY}
+    theirs = {k: v for k, v in cli.items() if k not in VOLATILE}
+    assert mine == theirs
+
+
+@pytest.mark.parametrize("settings,args", [
+    (dict(controller="tunnel", duration=3.0),
+     ["sophia3", "--controller", "tunnel", "--duration", "3"]),
+    (dict(controller="tunnel", duration=2.0, radius=0.03, wall_stiffness=2000.0,
+          target=(0.05, 0.02)),
+     ["sophia3", "--controller", "tunnel", "--duration", "2", "--radius", "30",
+      "--wall-stiffness", "2", "--target", "50,20"]),
+    (dict(controller="wall", duration=2.0, wall_angle=np.radians(110.0)),
+     ["sophia3", "--controller", "wall", "--duration", "2", "--wall-angle", "110"]),
+    (dict(exercise="polygon_sophia3", controller="force", duration=1.5, hand="push",
+          hand_start=0.5, hand_end=1.0, hand_force=8.0, tilt=np.radians(20.0)),
+     ["sophia3", "--exercise", "polygon_sophia3", "--controller", "force", "--duration", "1.5",
+      "--hand", "push", "--hand-start", "0.5", "--hand-end", "1", "--hand-force", "8",
+      "--tilt", "20"]),
+    (dict(exercise="cube2_frontal_circle", duration=1.0, drive="voltage", pwm_bits=10),
+     ["cube2", "--exercise", "cube2_frontal_circle", "--duration", "1", "--drive", "voltage",
+      "--pwm-bits", "10"]),
+])
+def test_every_controller_and_setting_matches_the_command(settings, args):
+    settings = dict(settings)
+    exercise = settings.pop("exercise", None)
+    r = cablekit.simulate(cablekit.Robot(args[0]), exercise, **settings)
+    assert_same_document(r, cli_simulate(*args))
+    assert r["extra"].shape == (len(r["t"]), len(r["extra_columns"]))
+    assert r["summary"]
+
+
+def test_repeated_cycles_give_the_iso_9283_measures(ennaiem):
+    # Two cycles of the closed figure-8: its rest points measured twice each.
+    r = cablekit.simulate(ennaiem, "ennaiem_figure8", repeat=2, duration=0.0)
+    cli = cli_simulate("ennaiem", "--exercise", "ennaiem_figure8", "--repeat", "2")
+    assert_same_document(r, cli)
+    assert r["pose_measures"] and all(p["count"] == 2 for p in r["pose_measures"])
+    assert len(r["t"]) == round(2 * cablekit.Trajectory("ennaiem_figure8").duration * 1e3)
+
+
+def test_moving_blocks_track_the_end_effector():
+    sophia3 = cablekit.Robot("sophia3")
+    r = cablekit.simulate(sophia3, "polygon_sophia3", track_blocks=True, duration=1.0)
+    cli = cli_simulate("sophia3", "--exercise", "polygon_sophia3", "--blocks", "track",
+                       "--duration", "1")
+    assert_same_document(r, cli)
+    assert r["blocks"] == "track"
+
+
+def test_the_stub_lists_every_keyword_with_its_default():
+    # cablekit.pyi's simulate() signature against the module's own table of keywords.
+    import ast
+    tree = ast.parse(open(os.path.join(HERE, "..", "cablekit.pyi")).read())
+    fn = next(n for n in tree.body if isinstance(n, ast.FunctionDef) and n.name == "simulate")
+    stub = {a.arg: ast.literal_eval(d) for a, d in zip(fn.args.kwonlyargs, fn.args.kw_defaults)}
+    defaults = cablekit.simulation_defaults()
+    assert list(stub) == list(defaults)
+    for k, v in defaults.items():
+        if isinstance(v, float):
+            assert stub[k] == pytest.approx(v, rel=1e-15), k
+        else:
+            assert stub[k] == v, k

@@ -12,6 +12,7 @@
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/session/measures.hpp"
 #include "cablekit/session/session.hpp"
+#include "cablekit/session/simulation.hpp"
 
 namespace cablekit {
 
@@ -37,5 +38,12 @@ nlohmann::json toJson(const ControllerSpec& spec, const ControllerCounters& c);
 /// controller_not_ok_cycles, controller: {type, counters}, ok}; ok: the session's status Ok and
 /// no controller fault.
 nlohmann::json summaryJson(const Session& s, SessionStatus status);
+/// A run's verdict: {ok, findings, notes}, each finding {kind, first_time, cycles, longest, worst}
+/// and its cable or coordinate name.
+nlohmann::json toJson(const RobotModel& model, const RunVerdict& v);
+/// A simulated run under the keys of `cablekit simulate --json` (docs/simulate.md), without the
+/// record; the controller's figures merged in (dotted keys as nested objects).
+nlohmann::json toJson(const RobotModel& model, const SimulationOptions& o,
+                      const SimulationResult& r);
 
 }  // namespace cablekit
