@@ -20,6 +20,7 @@
 #include <vector>
 
 #include "cablekit/control/force_control.hpp"
+#include "cablekit/device/canopen_backend.hpp"
 #include "cablekit/device/realtime.hpp"
 #include "cablekit/device/runtime.hpp"
 #include "cablekit/device/simulated_person.hpp"
@@ -244,11 +245,70 @@ std::string cableName(const RobotModel& m, int i) {
   return std::to_string(i + 1);
 }
 
+/// The drives of a run (--backend): the simulated device, or CANopen drives on a virtual bus
+/// (moving the simulated device) or on a SocketCAN interface.
+struct RunDevice {
+  std::unique_ptr<SimulatedBackend> sim;
+  std::unique_ptr<CanopenBackend> canopen;
+  DriveBackend* drives = nullptr;
+  SimulatedBackend* plant = nullptr;  ///< The simulated device, nullptr on hardware.
+};
+
+RunDevice makeRunDevice(const std::string& name, const RobotModel& model,
+                        const SimulatedBackendOptions& so, const Pose& start,
+                        const CableVector& f) {
+  RunDevice d;
+  if (name == "sim") {
+    d.sim = std::make_unique<SimulatedBackend>(model, so, start, f);
+    d.drives = d.plant = d.sim.get();
+  } else if (name.rfind("canopen:", 0) == 0 && name.size() > 8) {
+    CanopenBackendOptions co;
+    co.transport = name.substr(8);
+    co.plant = so;
+    d.canopen = std::make_unique<CanopenBackend>(model, co, start, f);
+    d.drives = d.canopen.get();
+    d.plant = d.canopen->plant();
+  } else {
+    throw Error(fmt::format(
+        "--backend {}: unknown (sim, canopen:virtual, or canopen:IFACE for a SocketCAN interface)",
+        name));
+  }
+  return d;
+}
+
+/// A transport fault of --inject (canopen:virtual): NAME@SECONDS[:DRIVE or :FRAMES].
+bool parseBusInjection(const std::string& text, const RobotModel& model, const RunDevice& dev,
+                       BusFaultInjection& out) {
+  const size_t at = text.find('@');
+  if (at == std::string::npos || !parseBusFault(text.substr(0, at), out.kind)) return false;
+  if (!dev.canopen || !dev.plant)
+    throw Error(fmt::format("--inject {}: transport faults need --backend canopen:virtual", text));
+  std::string rest = text.substr(at + 1), which;
+  if (const size_t c = rest.find(':'); c != std::string::npos)
+    which = rest.substr(c + 1), rest = rest.substr(0, c);
+  try {
+    size_t used = 0;
+    out.time = std::stod(rest, &used);
+    if (used != rest.size()) throw std::invalid_argument(rest);
+    if (!which.empty() && out.kind == BusFaultInjection::Kind::FrameLoss) {
+      out.count = std::stoi(which, &used);
+      if (used != which.size()) throw std::invalid_argument(which);
+    } else if (!which.empty()) {
+      const int byName = model.cableIndex(which);
+      out.drive = byName >= 0 ? byName : std::stoi(which, &used) - 1;
+      if (byName < 0 && used != which.size()) throw std::invalid_argument(which);
+    }
+  } catch (const std::exception&) {
+    throw Error(fmt::format(
+        "--inject {}: expected {}@SECONDS[:{}]", text, toString(out.kind),
+        out.kind == BusFaultInjection::Kind::FrameLoss ? "FRAMES" : "CABLE or DRIVE NUMBER"));
+  }
+  dev.canopen->inject(out);
+  return true;
+}
+
 int cmdRun(const RunArgs& a) {
   const RobotModel model = loadRobot(a.robot);
-  if (a.backend != "sim")
-    throw Error(
-        fmt::format("--backend {}: this build has the simulated backend only (sim)", a.backend));
   const DeviceSpec& dev = model.device();
   const double period = 1.0 / dev.control_rate;
 
@@ -297,12 +357,24 @@ int cmdRun(const RunArgs& a) {
   so.seed = a.seed;
   if (!(std::isfinite(a.encoder_offset) && a.encoder_offset >= 0))
     throw Error(fmt::format("--encoder-offset {}: must be >= 0 (turns)", a.encoder_offset));
-  SimulatedBackend backend(model, so, start, startTensions(model, start));
+  RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start));
   std::vector<FaultInjection> injections;
   for (const auto& t : a.inject) {
+    BusFaultInjection bus;
+    if (parseBusInjection(t, model, device, bus)) {  // the runtime sees a lost drive
+      const int axis = device.canopen->drives()[static_cast<size_t>(bus.drive)].axis;
+      injections.push_back({FaultKind::DriveLost, bus.time, axis});
+      continue;
+    }
     injections.push_back(parseInjection(t, model));
-    backend.inject(injections.back());
+    if (!device.plant)
+      throw Error(fmt::format("--inject {}: needs a simulated device (--backend sim or "
+                              "canopen:virtual)",
+                              t));
+    device.plant->inject(injections.back());
   }
+  if (device.canopen) device.canopen->start();
+  DriveBackend& backend = *device.drives;
   Runtime rt(model, backend, ro);
 
   // Script.
@@ -422,7 +494,7 @@ int cmdRun(const RunArgs& a) {
     last = rt.row();
     cycled = true;
     if (!a.out.empty()) appendRuntimeRow(last, record);
-    person.observe(rt, backend);
+    if (device.plant) person.observe(rt, *device.plant);
   };
 
   // Steps in simulated time.
@@ -430,12 +502,16 @@ int cmdRun(const RunArgs& a) {
   RealTimeSetup rtSetup;
   Step step;
   auto execute = [&](const Step& s) {
+    if ((s.cmd == "repair" || s.cmd == "press_button" || s.cmd == "release_button") &&
+        !device.plant)
+      throw Error(fmt::format("{}:{}: {} needs a simulated device", scriptName, s.line, s.cmd));
     if (s.cmd == "repair") {
-      for (int k = 0; k < kFaultKinds; ++k) backend.repair(static_cast<FaultKind>(k));
+      for (int k = 0; k < kFaultKinds; ++k) device.plant->repair(static_cast<FaultKind>(k));
+      if (device.canopen) device.canopen->repairBus();
       return;
     }
     if (s.cmd == "press_button" || s.cmd == "release_button") {
-      backend.pressEmergencyButton(s.cmd == "press_button");
+      device.plant->pressEmergencyButton(s.cmd == "press_button");
       return;
     }
     HostCommand h = s.host;
@@ -542,12 +618,15 @@ int cmdRun(const RunArgs& a) {
             }
             HostCommand h = s.host;
             if (s.cmd == "exercise") h.exercise = &exercises[exerciseUsed++];
-            if (s.cmd == "repair")
-              for (int k = 0; k < kFaultKinds; ++k) backend.repair(static_cast<FaultKind>(k));
-            else if (s.cmd == "press_button" || s.cmd == "release_button")
-              backend.pressEmergencyButton(s.cmd == "press_button");
-            else
+            if (s.cmd == "repair" && device.plant) {
+              for (int k = 0; k < kFaultKinds; ++k) device.plant->repair(static_cast<FaultKind>(k));
+              if (device.canopen) device.canopen->repairBus();
+            } else if ((s.cmd == "press_button" || s.cmd == "release_button") && device.plant) {
+              device.plant->pressEmergencyButton(s.cmd == "press_button");
+            } else if (s.cmd != "repair" && s.cmd != "press_button" &&
+                       s.cmd != "release_button") {
               rt.command(h);
+            }
             ++next;
           }
           return rt.cycles() < waitUntil + 10;
@@ -650,11 +729,15 @@ void addRunCommands(CLI::App& app, int& rc) {
   CLI::App* c = app.add_subcommand(
       "run", "run the device runtime: safety state machine, calibration, tasks (docs/run.md)");
   c->add_option("robot", a->robot, "built-in robot name or robot .yaml file")->required();
-  c->add_option("--backend", a->backend, "drives: sim (the simulated device)")
+  c->add_option("--backend", a->backend,
+                "drives: sim (the simulated device), canopen:virtual (CANopen drives on a virtual "
+                "bus moving the simulated device), canopen:IFACE (SocketCAN, e.g. can0)")
       ->capture_default_str();
   c->add_option("--script", a->script, "JSON-line host commands (file, or - for standard input)");
   c->add_option("--inject", a->inject,
-                "FAULT@SECONDS[:CABLE]: inject a fault into the simulated device (repeatable)");
+                "FAULT@SECONDS[:CABLE]: inject a fault into the simulated device (repeatable); "
+                "with canopen:virtual also frame_loss@S[:FRAMES], silent_node@S:CABLE, "
+                "corrupted_pdo@S:CABLE, bus_off@S, silent_master@S");
   c->add_flag("--realtime", a->realtime, "run in wall-clock time on a real-time thread");
   c->add_option("--out", a->out, "write STEM.csv, the record of every cycle");
   c->add_flag("--json", a->json, "JSON lines: transitions, faults, then a summary");

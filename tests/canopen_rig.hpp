@@ -3,9 +3,15 @@
 #pragma once
 
 #include <array>
+#include <memory>
+#include <string>
 #include <vector>
 
 #include "cablekit/device/canopen.hpp"
+#include "cablekit/device/canopen_backend.hpp"
+#include "cablekit/device/runtime.hpp"
+#include "cablekit/model/load.hpp"
+#include "cablekit/statics/tension_distribution.hpp"
 #include "cablekit/device/canopen_slave.hpp"
 #include "cablekit/device/cia402.hpp"
 
@@ -61,6 +67,39 @@ struct FourDriveRig {
   std::vector<SimulatedCia402Drive> slaves;
   std::vector<Cia402Drive> drives;
   Micros now = 0;
+};
+
+/// A robot's CanopenBackend on the virtual bus (canopen:virtual), started, with a command that
+/// enables every drive holding 5 N in each cable and the blocks at home.
+struct CanopenBackendRig {
+  explicit CanopenBackendRig(const std::string& robot = "sophia3") : model(loadRobot(robot)) {
+    CanopenBackendOptions co;
+    co.plant = simulatedDeviceOptions(model, runtimeDefaults(model));
+    restTensions(model, model.home(), model.planeTilt(), model.device().limits.f_min,
+                 model.device().limits.f_max, start_tensions);
+    backend = std::make_unique<CanopenBackend>(model, co, model.home(), start_tensions);
+    backend->start();
+    const int n = model.numCables();
+    command.mode = DriveMode::Torque;
+    command.value.resize(n);
+    for (int i = 0; i < n; ++i)
+      command.value[i] = 5.0 * model.cable(i).winch.drum_radius / model.cable(i).winch.gear_ratio;
+    command.inhibit = false;
+  }
+  /// One control period: read, write, advance (bus, drives, plant).
+  void cycle() {
+    backend->read(sample);
+    if (command.block.size() == 0 && sample.block.size() > 0) command.block = sample.block;
+    command.watchdog = !command.watchdog;
+    backend->write(command);
+    backend->advance();
+  }
+
+  RobotModel model;
+  CableVector start_tensions;  ///< The plant at rest at home with these.
+  std::unique_ptr<CanopenBackend> backend;
+  DriveCommand command;
+  SensorReadings sample;
 };
 
 }  // namespace cablekit::test

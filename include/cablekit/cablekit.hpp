@@ -18,6 +18,7 @@
 #include "cablekit/design/task.hpp"
 #include "cablekit/device/can.hpp"
 #include "cablekit/device/canopen.hpp"
+#include "cablekit/device/canopen_backend.hpp"
 #include "cablekit/device/canopen_slave.hpp"
 #include "cablekit/device/cia402.hpp"
 #include "cablekit/device/fault_monitor.hpp"

@@ -209,6 +209,10 @@ CanopenMaster::CanopenMaster(CanTransport& bus, const CanopenMasterOptions& opti
         "CanopenMaster: sync_period and sdo_timeout must be positive and "
         "heartbeat_factor at least 1");
   }
+  if (opt_.heartbeat_id < 1 || opt_.heartbeat_id > 127) {
+    throw Error("CanopenMaster: heartbeat_id " + std::to_string(opt_.heartbeat_id) +
+                " is not a node id 1..127");
+  }
 }
 
 int CanopenMaster::addNode(const CanopenNodeConfig& config) {
@@ -263,6 +267,10 @@ bool CanopenMaster::queuePdoConfiguration(int slot) noexcept {
   const CanopenNodeConfig& c = cfg_[static_cast<size_t>(slot)];
   constexpr std::uint32_t kInvalid = 0x80000000u;  // COB-ID bit 31: PDO does not exist
   bool ok = sdoWrite(slot, 0x1017, 0, c.heartbeat_ms, 2);
+  if (c.master_consumer_ms > 0) {
+    const auto master = static_cast<std::uint32_t>(opt_.heartbeat_id & 0x7F);
+    ok = ok && sdoWrite(slot, 0x1016, 1, master << 16 | c.master_consumer_ms, 4);
+  }
   for (int dir = 0; dir < 2; ++dir) {
     const auto& maps = dir == 0 ? c.rpdos : c.tpdos;
     const std::uint16_t comm = dir == 0 ? 0x1400 : 0x1800;
@@ -397,11 +405,21 @@ void CanopenMaster::onTpdo(int slot, int m, const CanFrame& f) noexcept {
 void CanopenMaster::process(Micros now) noexcept {
   if (!started_) {
     started_ = true;
-    next_sync_ = now;
+    next_sync_ = next_hb_ = now;
     for (int s = 0; s < n_nodes_; ++s) node_[static_cast<size_t>(s)].last_heartbeat = now;
   }
+  if (opt_.heartbeat_ms > 0 && now >= next_hb_) {  // the master's own heartbeat: operational
+    CanFrame h;
+    h.id = cob::heartbeat(opt_.heartbeat_id);
+    h.dlc = 1;
+    h.data[0] = static_cast<std::uint8_t>(NmtState::Operational);
+    if (bus_.send(h) == CanStatus::Ok) ++hb_sent_;
+    next_hb_ += static_cast<Micros>(opt_.heartbeat_ms) * 1000;
+    if (next_hb_ <= now) next_hb_ = now + static_cast<Micros>(opt_.heartbeat_ms) * 1000;
+  }
   CanFrame f;
-  while (bus_.receive(f) == CanStatus::Ok) {
+  CanStatus st;
+  while ((st = bus_.receive(f)) == CanStatus::Ok) {
     const int fn = f.id & 0x780;  // function code
     const int id = f.id & 0x07F;
     int slot = -1;
@@ -439,6 +457,7 @@ void CanopenMaster::process(Micros now) noexcept {
       }
     }
   }
+  rx_status_ = st;
   for (int s = 0; s < n_nodes_; ++s) {
     Node& n = node_[static_cast<size_t>(s)];
     if (n.in_flight && now - n.sent_at > opt_.sdo_timeout) {

@@ -33,7 +33,8 @@ constexpr std::uint16_t kCw = 0x6040, kSw = 0x6041, kQsOption = 0x605A, kMode = 
                         kModeDisplay = 0x6061, kPosAct = 0x6064, kVelAct = 0x606C,
                         kTargetTorque = 0x6071, kTorqueAct = 0x6077, kTargetPos = 0x607A,
                         kHomeOffset = 0x607C, kHomingMethod = 0x6098, kHomingSpeeds = 0x6099,
-                        kHomingAcc = 0x609A, kIpData = 0x60C1, kSupported = 0x6502;
+                        kHomingAcc = 0x609A, kIpData = 0x60C1, kSupported = 0x6502,
+                        kAbortOption = 0x6007, kInputs = 0x60FD;
 
 constexpr std::uint8_t R = 1, W = 2, RW = 3;
 
@@ -88,6 +89,8 @@ SimulatedCia402Drive::SimulatedCia402Drive(CanTransport& port, const SimulatedDr
   const std::uint32_t id = static_cast<std::uint32_t>(o.node);
   addEntry(0x1000, 0, 4, R, false, 0x00020192);  // device type: CiA 402, servo drive
   addEntry(0x1001, 0, 1, R, true, 0);            // error register
+  addEntry(0x1016, 0, 1, R, false, 1);           // consumer heartbeat: one entry
+  addEntry(0x1016, 1, 4, RW, false, 0);          // node id << 16 | time (ms); 0: off
   addEntry(0x1017, 0, 2, RW, false, 0);          // producer heartbeat time (ms)
   addEntry(0x1018, 0, 1, R, false, 1);           // identity: vendor id only
   addEntry(0x1018, 1, 4, R, false, 0);
@@ -107,6 +110,7 @@ SimulatedCia402Drive::SimulatedCia402Drive(CanTransport& port, const SimulatedDr
     }
   }
   addEntry(0x603F, 0, 2, R, true, 0);  // error code
+  addEntry(kAbortOption, 0, 2, RW, false, 1);  // abort connection option: 1 fault
   addEntry(kCw, 0, 2, RW, true, 0);
   addEntry(kSw, 0, 2, R, true, 0);
   addEntry(kQsOption, 0, 2, RW, false, 2);  // 2: stop on the quick stop ramp, then disabled
@@ -126,6 +130,7 @@ SimulatedCia402Drive::SimulatedCia402Drive(CanTransport& port, const SimulatedDr
   addEntry(kIpData, 0, 1, R, false, 1);
   addEntry(kIpData, 1, 4, RW, true, 0);
   addEntry(kSupported, 0, 4, R, false, o.supported_modes);
+  addEntry(kInputs, 0, 4, R, true, 0);
 }
 
 void SimulatedCia402Drive::addEntry(std::uint16_t index, std::uint8_t sub, std::uint8_t size,
@@ -196,6 +201,7 @@ void SimulatedCia402Drive::powerOn(Micros now) noexcept {
   homing_phase_ = 0;
   offset_ = 0;
   last_cycle_ = now;
+  master_armed_ = master_lost_ = false;
   bootUp(now);
 }
 
@@ -275,7 +281,12 @@ void SimulatedCia402Drive::step(Micros now) noexcept {
   while (port_.receive(f) == CanStatus::Ok) {
     const std::uint16_t fn = f.id & 0x780;
     const int id = f.id & 0x7F;
-    if (f.id == kFnNmt) {
+    const std::uint32_t consumer = get(0x1016, 1);
+    if (consumer != 0 && fn == kFnHeartbeat && id == static_cast<int>((consumer >> 16) & 0x7F) &&
+        f.dlc >= 1) {
+      master_seen_ = now;  // the master's heartbeat (CiA 301 heartbeat consumer)
+      master_armed_ = true;
+    } else if (f.id == kFnNmt) {
       onNmt(f, now);
     } else if (f.id == kFnSync) {
       if (nmt_ == kOperational) onSync(now);
@@ -289,6 +300,7 @@ void SimulatedCia402Drive::step(Micros now) noexcept {
     }
     if (!powered_) return;
   }
+  checkMaster(now);
   if (now > last_cycle_) driveCycle(now);  // not again in the cycle a SYNC ran
   const std::uint32_t hb = get(0x1017, 0);
   if (hb_restart_) {
@@ -303,6 +315,28 @@ void SimulatedCia402Drive::step(Micros now) noexcept {
     port_.send(h);
     next_heartbeat_ = now + static_cast<Micros>(hb) * 1000;
   }
+}
+
+void SimulatedCia402Drive::checkMaster(Micros now) noexcept {
+  // Consumer heartbeat (CiA 301 7.2.8.3.2.2): once heard, a master silent for longer than the
+  // consumer time is a heartbeat event: EMCY 0x8130 and the abort connection option 0x6007
+  // (CiA 402): 1 fault, 2 disable voltage, 3 quick stop; 0 nothing.
+  const std::uint32_t consumer = get(0x1016, 1);
+  const Micros window = static_cast<Micros>(consumer & 0xFFFF) * 1000;
+  if (consumer == 0 || window == 0 || !master_armed_ || now - master_seen_ <= window) return;
+  master_armed_ = false;  // armed again by the next heartbeat
+  master_lost_ = true;
+  set(0x1001, 0, get(0x1001, 0) | 0x10u);  // communication error
+  const auto option = static_cast<std::int16_t>(get(kAbortOption, 0));
+  const bool on = st_ != St::NotReady && st_ != St::Fault && st_ != St::FaultReaction;
+  if (option == 1 && on) {
+    fault_present_ = false;  // gone once the master is back: a fault reset clears it
+    enterFault(0x8130);
+    return;
+  }
+  sendEmcy(0x8130);
+  if (option == 2 && on) st_ = St::SwitchOnDisabled;
+  if (option == 3 && st_ == St::OpEnabled) st_ = St::QuickStop;
 }
 
 void SimulatedCia402Drive::onNmt(const CanFrame& f, Micros now) noexcept {
@@ -387,6 +421,10 @@ std::uint32_t SimulatedCia402Drive::checkWrite(Entry& e, std::uint32_t v) noexce
   if (i == kQsOption) {
     const auto q = static_cast<std::int16_t>(v);
     return q >= 0 && q <= 8 ? 0 : kAbortValue;
+  }
+  if (i == kAbortOption) {
+    const auto q = static_cast<std::int16_t>(v);
+    return q >= 0 && q <= 3 ? 0 : kAbortValue;
   }
   return 0;
 }
@@ -639,6 +677,10 @@ void SimulatedCia402Drive::driveCycle(Micros now) noexcept {
   set(kPosAct, 0, static_cast<std::uint32_t>(fb_.position));
   set(kVelAct, 0, static_cast<std::uint32_t>(fb_.velocity));
   set(kTorqueAct, 0, static_cast<std::uint16_t>(fb_.torque));
+  // Digital inputs (CiA 402 0x60FD): bit 0 negative limit, 1 positive limit, 2 home switch.
+  set(kInputs, 0,
+      (fb_.negative_limit ? 1u : 0u) | (fb_.positive_limit ? 2u : 0u) |
+          (fb_.home_switch ? 4u : 0u) | (fb_.inputs & 0xFFFF0000u));
   set(kSw, 0, statusword());
 }
 

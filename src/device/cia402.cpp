@@ -124,15 +124,19 @@ void Cia402Drive::setTargets(std::int16_t torque, std::int32_t position) noexcep
   position_cmd_ = position;
 }
 
-void Cia402Drive::update() noexcept {
+void Cia402Drive::receive() noexcept {
   fresh_ = (m_.fresh(slot_) & 0x3u) == 0x3u;
   sw_ = static_cast<std::uint16_t>(m_.tpdo(slot_, 0, 0));
   torque_ = static_cast<std::int16_t>(static_cast<std::uint16_t>(m_.tpdo(slot_, 0, 1)));
   position_ = static_cast<std::int32_t>(m_.tpdo(slot_, 0, 2));
   velocity_ = static_cast<std::int32_t>(m_.tpdo(slot_, 1, 0));
   mode_ = static_cast<std::int8_t>(static_cast<std::uint8_t>(m_.tpdo(slot_, 1, 1)));
+}
+
+void Cia402Drive::transmit() noexcept {
   const Cia402State s = state();
-  cw_ = cia402Controlword(s, target_, cw_);
+  cw_ = s == Cia402State::Fault && !allow_reset_ ? controlword::kDisableVoltage
+                                                  : cia402Controlword(s, target_, cw_);
   if (s == Cia402State::OperationEnabled && target_ == Cia402State::OperationEnabled) {
     cw_ = static_cast<std::uint16_t>(cw_ | mode_bits_);
   }

@@ -156,3 +156,13 @@ TEST(SessionNoHeap, CanopenCyclicExchangeOverTheVirtualBus) {
   EXPECT_EQ(g_mallocs.load() - before, 0);
   EXPECT_EQ(drives[2].positionActual(), 498);
 }
+
+TEST(SessionNoHeap, CanopenBackendReadWriteAdvance) {
+  test::CanopenBackendRig rig;
+  for (int c = 0; c < 50; ++c) rig.cycle();  // enabled, the first set-points held
+  ASSERT_EQ(rig.backend->driveState(0), Cia402State::OperationEnabled);
+  const long before = g_mallocs.load();
+  for (int c = 0; c < 500; ++c) rig.cycle();
+  EXPECT_EQ(g_mallocs.load() - before, 0);
+  EXPECT_TRUE(rig.sample.fresh[0]);
+}

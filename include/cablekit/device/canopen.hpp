@@ -129,6 +129,9 @@ struct PdoMap {
 struct CanopenNodeConfig {
   int id = 1;                      ///< 1..127.
   std::uint16_t heartbeat_ms = 0;  ///< The node's producer time (0x1017) set at start-up; 0: off.
+  /// The node's consumer time (ms) of the master's heartbeat (0x1016:01 = master id << 16 | ms)
+  /// set at start-up, so that a silent master stops the node (CiA 402 0x6007); 0: not set.
+  std::uint16_t master_consumer_ms = 0;
   std::vector<PdoMap> rpdos;       ///< Master to node (0x1400/0x1600); the others are disabled.
   std::vector<PdoMap> tpdos;       ///< Node to master (0x1800/0x1A00); the others are disabled.
   /// Empty when valid, otherwise what is wrong (ids, numbers, lengths).
@@ -143,6 +146,8 @@ struct CanopenMasterOptions {
   /// with a check every cycle, detection comes within 3 producer periods of its last heartbeat
   /// as long as this is at most 3 - (cycle / producer period).
   double heartbeat_factor = 2.0;
+  int heartbeat_id = 1;             ///< The master's own node id for its heartbeat (0x700 + id).
+  std::uint16_t heartbeat_ms = 0;   ///< The master's producer heartbeat time (ms); 0: none.
 };
 
 /// Why an SDO transfer failed.
@@ -226,6 +231,12 @@ class CanopenMaster {
   /// TPDOs received with a length that does not match their mapping (not used).
   long pdoLengthErrors(int slot) const noexcept;
 
+  /// The last receive status of process() other than Ok and Empty (BusOff, IoError), or Empty
+  /// when the last process() met none.
+  CanStatus receiveStatus() const noexcept { return rx_status_; }
+  /// Heartbeats the master has produced (CanopenMasterOptions::heartbeat_ms).
+  long heartbeatsSent() const noexcept { return hb_sent_; }
+
   /// Takes the oldest emergency message; false when there is none.
   bool popEmergency(EmcyMessage& m) noexcept;
   /// Emergencies dropped because the queue was full.
@@ -270,8 +281,10 @@ class CanopenMaster {
   std::array<CanopenNodeConfig, kMaxNodes> cfg_;
   std::array<Node, kMaxNodes> node_;
   int n_nodes_ = 0;
-  Micros next_sync_ = 0;
+  Micros next_sync_ = 0, next_hb_ = 0;
   bool started_ = false;
+  CanStatus rx_status_ = CanStatus::Empty;
+  long hb_sent_ = 0;
   std::array<EmcyMessage, kEmcyQueue> emcy_{};
   int e_head_ = 0, e_count_ = 0;
   long emcy_overruns_ = 0;

@@ -28,6 +28,9 @@ struct SlaveMotorFeedback {
   std::int32_t velocity = 0;  ///< Increments/s.
   std::int16_t torque = 0;    ///< Per mille of rated torque.
   bool negative_limit = false, positive_limit = false;  ///< Limit (proximity) switch inputs.
+  bool home_switch = false;  ///< Home switch input (0x60FD bit 2).
+  /// Manufacturer-specific digital inputs: bits 16..31 of 0x60FD (the lower bits are ignored).
+  std::uint32_t inputs = 0;
 };
 
 /// The motor behind a simulated drive: the hook a DriveBackend fills with the simulator's motor.
@@ -86,6 +89,8 @@ class SimulatedCia402Drive {
   bool read(std::uint16_t index, std::uint8_t sub, std::uint32_t& value) const noexcept;
   /// SYNCs received, TPDOs sent.
   long syncs() const noexcept { return syncs_; }
+  /// The master's heartbeat was lost (consumer 0x1016:01 timed out) since the last power-on.
+  bool masterLost() const noexcept { return master_lost_; }
 
  private:
   enum class St : std::uint8_t {
@@ -127,6 +132,7 @@ class SimulatedCia402Drive {
   void evaluate() noexcept;
   void enterFault(std::uint16_t code) noexcept;
   void sendEmcy(std::uint16_t code) noexcept;
+  void checkMaster(Micros now) noexcept;
   bool pdoValid(std::uint16_t comm_index) const noexcept;
 
   CanTransport& port_;
@@ -138,6 +144,9 @@ class SimulatedCia402Drive {
   std::uint8_t nmt_ = 0x00;
   Micros next_heartbeat_ = 0, last_cycle_ = 0;
   bool hb_restart_ = false;
+  // Consumer heartbeat of the master (0x1016:01): armed by the first heartbeat heard.
+  bool master_armed_ = false, master_lost_ = false;
+  Micros master_seen_ = 0;
   St st_ = St::NotReady;
   std::uint16_t last_cw_ = 0;
   bool fault_present_ = false;

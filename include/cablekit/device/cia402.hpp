@@ -14,6 +14,7 @@ namespace od {
 constexpr std::uint16_t kErrorRegister = 0x1001;
 constexpr std::uint16_t kHeartbeatTime = 0x1017;
 constexpr std::uint16_t kErrorCode = 0x603F;
+constexpr std::uint16_t kAbortConnectionOption = 0x6007;  ///< 1: fault on a lost connection.
 constexpr std::uint16_t kControlword = 0x6040;
 constexpr std::uint16_t kStatusword = 0x6041;
 constexpr std::uint16_t kQuickStopOption = 0x605A;
@@ -30,6 +31,7 @@ constexpr std::uint16_t kHomingSpeeds = 0x6099;  ///< sub 1: search for switch, 
 constexpr std::uint16_t kHomingAcceleration = 0x609A;
 constexpr std::uint16_t kInterpolationData = 0x60C1;  ///< sub 1: the next position set-point.
 constexpr std::uint16_t kSupportedModes = 0x6502;
+constexpr std::uint16_t kDigitalInputs = 0x60FD;  ///< Bit 0/1 limit switches, 2 home switch.
 }  // namespace od
 
 /// States of the power drive state machine (CiA 402-2, Fig. "state machine").
@@ -121,7 +123,17 @@ class Cia402Drive {
   /// Sets or clears extra controlword bits (homing start, halt) over the state's command.
   void setModeBits(std::uint16_t bits) noexcept { mode_bits_ = bits; }
   /// Reads the last TPDOs and writes the next RPDO values; call before CanopenMaster::sync().
-  void update() noexcept;
+  void update() noexcept {
+    receive();
+    transmit();
+  }
+  /// The first half of update(): reads the last TPDOs (statusword, actual values, freshness).
+  void receive() noexcept;
+  /// The second half: the controlword toward the requested state and the targets into the RPDO.
+  void transmit() noexcept;
+  /// Whether a drive in fault may be reset (the default); when not, it is held at disable
+  /// voltage so that a fault stays latched until the device itself is inhibited.
+  void allowFaultReset(bool allow) noexcept { allow_reset_ = allow; }
   std::uint16_t statusword() const noexcept { return sw_; }
   std::uint16_t controlword() const noexcept { return cw_; }
   Cia402State state() const noexcept { return cia402State(sw_); }
@@ -140,7 +152,7 @@ class Cia402Drive {
   std::int16_t torque_cmd_ = 0, torque_ = 0;
   std::int32_t position_cmd_ = 0, position_ = 0, velocity_ = 0;
   std::int8_t mode_ = 0;
-  bool fresh_ = false;
+  bool fresh_ = false, allow_reset_ = true;
 };
 
 }  // namespace cablekit

@@ -1,0 +1,303 @@
+// The CANopen backend (docs/drives.md "The CANopen backend"): Sophia-3's therapy over the
+// virtual bus against the simulated device, the transport faults with their detection bounds,
+// the restore after them, and the SocketCAN error.
+#include <gtest/gtest.h>
+
+#include <cmath>
+#include <memory>
+#include <string>
+#include <vector>
+
+#include "cablekit/device/canopen_backend.hpp"
+#include "cablekit/device/runtime.hpp"
+#include "cablekit/device/simulated_person.hpp"
+#include "cablekit/error.hpp"
+#include "cablekit/model/load.hpp"
+#include "cablekit/statics/tension_distribution.hpp"
+#include "cablekit/trajectory/exercises.hpp"
+#include "cli_run.hpp"
+
+namespace cablekit {
+namespace {
+
+using S = DeviceState;
+
+CableVector restAt(const RobotModel& m, const Pose& x) {
+  CableVector f;
+  restTensions(m, x, m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
+  return f;
+}
+
+/// A runtime on one backend with the simulated person acting on its plant.
+struct Device {
+  Device(const RobotModel& m, bool canopen, std::uint64_t seed = 1)
+      : model(m), options(runtimeDefaults(m)), person(m) {
+    SimulatedBackendOptions so = simulatedDeviceOptions(m, options);
+    so.seed = seed;
+    if (canopen) {
+      CanopenBackendOptions co;
+      co.plant = so;
+      can = std::make_unique<CanopenBackend>(m, co, m.home(), restAt(m, m.home()));
+      can->start();
+      plant = can->plant();
+      backend = can.get();
+    } else {
+      sim = std::make_unique<SimulatedBackend>(m, so, m.home(), restAt(m, m.home()));
+      plant = sim.get();
+      backend = sim.get();
+    }
+    runtime = std::make_unique<Runtime>(m, *backend, options);
+  }
+  void run(long n) {
+    for (long k = 0; k < n; ++k) {
+      runtime->cycle();
+      backend->advance();
+      person.observe(*runtime, *plant);
+      RuntimeEvent e;
+      while (runtime->nextEvent(e)) {
+        if (e.kind == RuntimeEvent::Kind::Fault) faults.push_back(e.fault);
+      }
+      if (runtime->state() == S::TrajectoryControl || runtime->state() == S::TaskCompleted) {
+        const Pose& x = backend->trueState()->pose;
+        const double e = (x.head(2) - runtime->controller().reference().head(2)).norm();
+        sum2 += e * e;
+        worst = std::max(worst, e);
+        ++tracked;
+      }
+      max_tension = std::max(max_tension, runtime->row().commanded.maxCoeff());
+    }
+  }
+  void wait(double t) { run(std::lround(t / backend->period())); }
+  bool until(S s, double timeout) {
+    const long n = std::lround(timeout / backend->period());
+    for (long k = 0; k < n && runtime->state() != s; ++k) run(1);
+    return runtime->state() == s;
+  }
+  void send(DeviceEvent e, const Trajectory* exercise = nullptr) {
+    HostCommand c;
+    c.event = e;
+    c.exercise = exercise;
+    c.id = ++id;
+    runtime->command(c);
+    run(1);
+  }
+  /// data/therapies/sophia3_polygon.jsonl up to the exercise.
+  bool calibrate() {
+    run(1);
+    send(DeviceEvent::Enable);
+    if (!until(S::WaitingForCalibrationOk, 60)) return false;
+    wait(3);
+    send(DeviceEvent::CalibrationOk);
+    wait(0.5);
+    send(DeviceEvent::Released);
+    return until(S::WaitingForCommands, 10);
+  }
+  double rms() const { return tracked ? std::sqrt(sum2 / tracked) : 0.0; }
+
+  const RobotModel& model;
+  RuntimeOptions options;
+  std::unique_ptr<SimulatedBackend> sim;
+  std::unique_ptr<CanopenBackend> can;
+  SimulatedBackend* plant = nullptr;
+  DriveBackend* backend = nullptr;
+  std::unique_ptr<Runtime> runtime;
+  SimulatedPerson person;
+  std::vector<FaultEvent> faults;
+  double sum2 = 0.0, worst = 0.0, max_tension = 0.0;
+  long tracked = 0;
+  int id = 0;
+};
+
+class CanopenBackendTest : public ::testing::Test {
+ protected:
+  static void SetUpTestSuite() { model_ = std::make_unique<RobotModel>(loadRobot("sophia3")); }
+  static void TearDownTestSuite() { model_.reset(); }
+  static std::unique_ptr<RobotModel> model_;
+};
+std::unique_ptr<RobotModel> CanopenBackendTest::model_;
+
+TEST_F(CanopenBackendTest, DrivesAreTheThesisNodesAndModes) {
+  const auto d = canopenDrives(*model_);
+  ASSERT_EQ(d.size(), 4u);
+  const int nodes[] = {10, 20, 30, 40};  // thesis 5.2
+  for (size_t k = 0; k < 4; ++k) EXPECT_EQ(d[k].node, nodes[k]);
+  EXPECT_EQ(d[0].mode, Cia402Mode::CyclicSynchronousTorque);
+  EXPECT_EQ(d[2].mode, Cia402Mode::CyclicSynchronousTorque);
+  EXPECT_EQ(d[3].mode, Cia402Mode::CyclicSynchronousPosition);
+  EXPECT_NEAR(d[0].rated_torque, 2.15, 0.005);   // SC05D, thesis Table 4.4
+  EXPECT_NEAR(d[2].rated_torque, 0.318, 0.001);  // SA01A
+  EXPECT_NEAR(1.0 / d[3].increments, 12.7e-3 / 10000, 1e-12);  // 1.27 um per increment
+}
+
+TEST_F(CanopenBackendTest, StartUpConfiguresEveryDriveOverSdo) {
+  CanopenBackendOptions co;
+  co.plant = simulatedDeviceOptions(*model_, runtimeDefaults(*model_));
+  CanopenBackend b(*model_, co, model_->home(), restAt(*model_, model_->home()));
+  b.start();
+  for (int k = 0; k < 4; ++k) {
+    const SimulatedCia402Drive& s = *b.slave(k);
+    std::uint32_t v = 0;
+    EXPECT_EQ(s.nmtState(), 0x05) << k;
+    ASSERT_TRUE(s.read(0x1016, 1, v));
+    EXPECT_EQ(v, 1u << 16 | 25u) << "consumer of the master (id 1), 25 ms";
+    ASSERT_TRUE(s.read(0x1017, 0, v));
+    EXPECT_EQ(v, 10u);
+    ASSERT_TRUE(s.read(0x6060, 0, v));
+    EXPECT_EQ(v, k < 3 ? 10u : 8u);
+    ASSERT_TRUE(s.read(0x6007, 0, v));
+    EXPECT_EQ(v, 1u);
+    EXPECT_EQ(b.driveState(k), Cia402State::SwitchOnDisabled);
+  }
+  std::uint32_t map = 0;
+  ASSERT_TRUE(b.slave(3)->read(0x1A02, 1, map));
+  EXPECT_EQ(map, 0x60FD0020u);  // TPDO3 of the screw: digital inputs, 32 bits
+  EXPECT_EQ(b.status().emergencies, 0);
+}
+
+TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
+  const Trajectory polygon = loadTrajectory("polygon_sophia3");
+  double rms[2], worst[2];
+  S final[2];
+  for (int c = 0; c < 2; ++c) {
+    Device d(*model_, c == 1);
+    ASSERT_TRUE(d.calibrate()) << (c ? "canopen" : "sim") << " in " << toString(d.runtime->state());
+    d.send(DeviceEvent::StartTask, &polygon);
+    for (int k = 0; k < 60000 && !(d.runtime->state() == S::TaskCompleted &&
+                                   d.runtime->task() + 1 >= d.runtime->tasks());
+         ++k)
+      d.run(1);
+    d.send(DeviceEvent::EndTherapy);
+    d.wait(0.5);
+    final[c] = d.runtime->state();
+    rms[c] = d.rms();
+    worst[c] = d.worst;
+    EXPECT_TRUE(d.faults.empty()) << (c ? "canopen" : "sim") << ": "
+                                  << toString(d.faults.front().kind);
+    EXPECT_LE(d.max_tension, model_->device().limits.f_max.maxCoeff());
+    std::printf("%s: final state %s, tracking error rms %.3f mm, max %.3f mm over %ld cycles\n",
+                c ? "canopen:virtual" : "sim", toString(final[c]), rms[c] * 1e3, worst[c] * 1e3,
+                d.tracked);
+  }
+  EXPECT_EQ(final[0], final[1]);
+  EXPECT_NEAR(rms[1], rms[0], 0.1 * rms[0]);
+}
+
+/// A Sophia-3 holding a target under control over canopen:virtual, a bus fault injected.
+struct FaultCase {
+  BusFaultInjection::Kind kind;
+  int drive;
+  long bound;  // cycles from the injection to the runtime's drive_lost
+};
+
+TEST_F(CanopenBackendTest, TransportFaultsAreDetectedInhibitedAndRestored) {
+  const FaultCase cases[] = {
+      {BusFaultInjection::Kind::FrameLoss, 0, 4},     // a 3-cycle burst: 3 stale samples + 1
+      {BusFaultInjection::Kind::SilentNode, 1, 4},    // its TPDOs are lost
+      {BusFaultInjection::Kind::CorruptedPdo, 0, 4},  // TPDO1 of a wrong length, not used
+      {BusFaultInjection::Kind::BusOff, 0, 2},        // the master's read fails at once
+      {BusFaultInjection::Kind::SilentMaster, 0, 4},  // no SYNC: no sample
+  };
+  for (const FaultCase& fc : cases) {
+    SCOPED_TRACE(toString(fc.kind));
+    Device d(*model_, true);
+    ASSERT_TRUE(d.calibrate());
+    const double t0 = d.backend->trueState()->time + 0.1;
+    BusFaultInjection f;
+    f.kind = fc.kind;
+    f.time = t0;
+    f.drive = fc.drive;
+    f.count = 45;  // 3 cycles of Sophia-3's 15 frames
+    d.can->inject(f);
+    const long injected = d.runtime->cycles() + std::lround(0.1 / d.backend->period());
+    ASSERT_TRUE(d.until(S::Emergency, 1.0));
+    ASSERT_FALSE(d.faults.empty());
+    EXPECT_EQ(d.faults.front().kind, FaultKind::DriveLost);
+    const long delay = d.faults.front().cycle - injected;
+    std::printf("%-14s drive_lost after %ld cycles (%.0f ms), bound %ld\n", toString(fc.kind),
+                delay, delay * d.backend->period() * 1e3, fc.bound);
+    EXPECT_LE(delay, fc.bound);
+    EXPECT_GE(delay, 0);
+    // Inhibited: within 30 ms every drive is out of operation enabled with its brake on, by
+    // the master's disable operation, by NMT, or (master silent) by the drives' own consumer
+    // heartbeat (25 ms).
+    d.wait(0.03);
+    for (int k = 0; k < 4; ++k) {
+      std::uint32_t sw = 0;
+      d.can->slave(k)->read(0x6041, 0, sw);
+      EXPECT_NE(sw & 0x6F, 0x27u) << "drive " << k << " still enabled: statusword " << sw;
+    }
+    EXPECT_TRUE(d.runtime->row().inhibited);
+    EXPECT_LE(d.max_tension, model_->device().limits.f_max.maxCoeff());
+    if (fc.kind == BusFaultInjection::Kind::SilentMaster) {
+      EXPECT_TRUE(d.can->slave(0)->masterLost());
+      std::uint32_t code = 0;
+      d.can->slave(0)->read(0x603F, 0, code);
+      EXPECT_EQ(code, 0x8130u);  // heartbeat error
+    }
+    // Repaired, reset, start: back to a calibrated device waiting for commands.
+    d.can->repairBus();
+    d.wait(0.2);
+    d.send(DeviceEvent::Reset);
+    d.send(DeviceEvent::Start);
+    ASSERT_TRUE(d.until(S::WaitingForCalibrationOk, 60)) << toString(d.runtime->state());
+    d.wait(3);
+    d.send(DeviceEvent::CalibrationOk);
+    d.wait(0.5);
+    d.send(DeviceEvent::Released);
+    EXPECT_TRUE(d.until(S::WaitingForCommands, 10)) << toString(d.runtime->state());
+    for (int k = 0; k < 4; ++k) EXPECT_EQ(d.can->driveState(k), Cia402State::OperationEnabled);
+  }
+}
+
+TEST_F(CanopenBackendTest, ShortFrameLossIsTolerated) {
+  Device d(*model_, true);
+  ASSERT_TRUE(d.calibrate());
+  BusFaultInjection f;
+  f.kind = BusFaultInjection::Kind::FrameLoss;
+  f.time = d.backend->trueState()->time + 0.05;
+  f.count = 10;  // less than one cycle's frames: one stale sample
+  d.can->inject(f);
+  d.wait(0.5);
+  EXPECT_EQ(d.runtime->state(), S::WaitingForCommands);
+  EXPECT_TRUE(d.faults.empty());
+}
+
+TEST_F(CanopenBackendTest, SocketCanWithoutTheInterfaceFailsNamingIt) {
+  CanopenBackendOptions co;
+  co.transport = "can0";
+  try {
+    CanopenBackend b(*model_, co, model_->home(), restAt(*model_, model_->home()));
+    b.start();
+    GTEST_SKIP() << "this machine has a CAN interface can0";
+  } catch (const Error& e) {
+    EXPECT_NE(std::string(e.what()).find("'can0'"), std::string::npos) << e.what();
+    EXPECT_NE(std::string(e.what()).find("untested on hardware"), std::string::npos) << e.what();
+  }
+}
+
+TEST_F(CanopenBackendTest, RunCommandTakesTheCanopenBackends) {
+  const std::string script = std::string(CABLEKIT_TEST_DATA_DIR) +
+                             "/../data/therapies/sophia3_polygon.jsonl";
+  const test::CliRun r =
+      test::run("run sophia3 --backend canopen:virtual --json --script " + script, false);
+  EXPECT_EQ(r.status, 0) << r.out;
+  const auto end = r.out.rfind("{\"summary\"");
+  ASSERT_NE(end, std::string::npos) << r.out;
+  const nlohmann::json s = nlohmann::json::parse(r.out.substr(end))["summary"];
+  EXPECT_EQ(s["state"], "waiting_for_commands");
+  EXPECT_TRUE(s["ok"].get<bool>());
+  EXPECT_TRUE(s["detected"].empty());
+  // A transport fault from the command line: detected as a lost drive.
+  const test::CliRun f = test::run(
+      "run sophia3 --backend canopen:virtual --json --inject silent_node@5:upper_left --script " +
+          std::string(CABLEKIT_TEST_DATA_DIR) + "/../data/therapies/sophia3_fault_restore.jsonl",
+      false);
+  EXPECT_NE(f.out.find("\"fault\":\"drive_lost\""), std::string::npos) << f.out;
+  EXPECT_NE(f.out.find("\"injected_detected\":true"), std::string::npos) << f.out;
+  const test::CliRun can0 = test::run("run sophia3 --backend canopen:can0 --script " + script);
+  EXPECT_EQ(can0.status, 2) << can0.out;
+  EXPECT_NE(can0.out.find("'can0'"), std::string::npos) << can0.out;
+}
+
+}  // namespace
+}  // namespace cablekit
