@@ -368,9 +368,10 @@ int cmdRun(const RunArgs& a) {
     }
     injections.push_back(parseInjection(t, model));
     if (!device.plant)
-      throw Error(fmt::format("--inject {}: needs a simulated device (--backend sim or "
-                              "canopen:virtual)",
-                              t));
+      throw Error(
+          fmt::format("--inject {}: needs a simulated device (--backend sim or "
+                      "canopen:virtual)",
+                      t));
     device.plant->inject(injections.back());
   }
   if (device.canopen) device.canopen->start();
@@ -623,8 +624,7 @@ int cmdRun(const RunArgs& a) {
               if (device.canopen) device.canopen->repairBus();
             } else if ((s.cmd == "press_button" || s.cmd == "release_button") && device.plant) {
               device.plant->pressEmergencyButton(s.cmd == "press_button");
-            } else if (s.cmd != "repair" && s.cmd != "press_button" &&
-                       s.cmd != "release_button") {
+            } else if (s.cmd != "repair" && s.cmd != "press_button" && s.cmd != "release_button") {
               rt.command(h);
             }
             ++next;

@@ -9,11 +9,11 @@
 
 #include "cablekit/device/canopen.hpp"
 #include "cablekit/device/canopen_backend.hpp"
+#include "cablekit/device/canopen_slave.hpp"
+#include "cablekit/device/cia402.hpp"
 #include "cablekit/device/runtime.hpp"
 #include "cablekit/model/load.hpp"
 #include "cablekit/statics/tension_distribution.hpp"
-#include "cablekit/device/canopen_slave.hpp"
-#include "cablekit/device/cia402.hpp"
 
 namespace cablekit::test {
 

@@ -4,6 +4,7 @@
 #include <gtest/gtest.h>
 
 #include <cmath>
+#include <fstream>
 #include <memory>
 #include <string>
 #include <vector>
@@ -57,9 +58,15 @@ struct Device {
       while (runtime->nextEvent(e)) {
         if (e.kind == RuntimeEvent::Kind::Fault) faults.push_back(e.fault);
       }
-      if (runtime->state() == S::TrajectoryControl || runtime->state() == S::TaskCompleted) {
-        const Pose& x = backend->trueState()->pose;
-        const double e = (x.head(2) - runtime->controller().reference().head(2)).norm();
+      const int task = runtime->task();
+      if (runtime->state() == S::TrajectoryControl && task >= 0 &&
+          task < static_cast<int>(targets.size())) {
+        // Distance of the true end-effector from the task's straight path, the tunnel's axis.
+        const Vec2 x = backend->trueState()->pose.head(2);
+        const Vec2 a = task == 0 ? Vec2(model.home().head(2)) : targets[task - 1].head(2);
+        const Vec2 b = targets[task].head(2);
+        const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+        const double e = (x - (a + u * (b - a))).norm();
         sum2 += e * e;
         worst = std::max(worst, e);
         ++tracked;
@@ -103,6 +110,7 @@ struct Device {
   std::unique_ptr<Runtime> runtime;
   SimulatedPerson person;
   std::vector<FaultEvent> faults;
+  std::vector<Pose> targets;  ///< The exercise's rest points (its tasks' targets).
   double sum2 = 0.0, worst = 0.0, max_tension = 0.0;
   long tracked = 0;
   int id = 0;
@@ -124,8 +132,8 @@ TEST_F(CanopenBackendTest, DrivesAreTheThesisNodesAndModes) {
   EXPECT_EQ(d[0].mode, Cia402Mode::CyclicSynchronousTorque);
   EXPECT_EQ(d[2].mode, Cia402Mode::CyclicSynchronousTorque);
   EXPECT_EQ(d[3].mode, Cia402Mode::CyclicSynchronousPosition);
-  EXPECT_NEAR(d[0].rated_torque, 2.15, 0.005);   // SC05D, thesis Table 4.4
-  EXPECT_NEAR(d[2].rated_torque, 0.318, 0.001);  // SA01A
+  EXPECT_NEAR(d[0].rated_torque, 2.15, 0.005);                 // SC05D, thesis Table 4.4
+  EXPECT_NEAR(d[2].rated_torque, 0.318, 0.001);                // SA01A
   EXPECT_NEAR(1.0 / d[3].increments, 12.7e-3 / 10000, 1e-12);  // 1.27 um per increment
 }
 
@@ -160,6 +168,7 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
   S final[2];
   for (int c = 0; c < 2; ++c) {
     Device d(*model_, c == 1);
+    d.targets = exerciseTargets(polygon);
     ASSERT_TRUE(d.calibrate()) << (c ? "canopen" : "sim") << " in " << toString(d.runtime->state());
     d.send(DeviceEvent::StartTask, &polygon);
     for (int k = 0; k < 60000 && !(d.runtime->state() == S::TaskCompleted &&
@@ -174,9 +183,10 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
     EXPECT_TRUE(d.faults.empty()) << (c ? "canopen" : "sim") << ": "
                                   << toString(d.faults.front().kind);
     EXPECT_LE(d.max_tension, model_->device().limits.f_max.maxCoeff());
-    std::printf("%s: final state %s, tracking error rms %.3f mm, max %.3f mm over %ld cycles\n",
-                c ? "canopen:virtual" : "sim", toString(final[c]), rms[c] * 1e3, worst[c] * 1e3,
-                d.tracked);
+    std::printf(
+        "%s: final state %s, distance from the tasks' paths rms %.3f mm, max %.3f mm "
+        "over %ld cycles\n",
+        c ? "canopen:virtual" : "sim", toString(final[c]), rms[c] * 1e3, worst[c] * 1e3, d.tracked);
   }
   EXPECT_EQ(final[0], final[1]);
   EXPECT_NEAR(rms[1], rms[0], 0.1 * rms[0]);
@@ -276,8 +286,8 @@ TEST_F(CanopenBackendTest, SocketCanWithoutTheInterfaceFailsNamingIt) {
 }
 
 TEST_F(CanopenBackendTest, RunCommandTakesTheCanopenBackends) {
-  const std::string script = std::string(CABLEKIT_TEST_DATA_DIR) +
-                             "/../data/therapies/sophia3_polygon.jsonl";
+  const std::string script =
+      std::string(CABLEKIT_TEST_DATA_DIR) + "/../data/therapies/sophia3_polygon.jsonl";
   const test::CliRun r =
       test::run("run sophia3 --backend canopen:virtual --json --script " + script, false);
   EXPECT_EQ(r.status, 0) << r.out;
@@ -287,13 +297,26 @@ TEST_F(CanopenBackendTest, RunCommandTakesTheCanopenBackends) {
   EXPECT_EQ(s["state"], "waiting_for_commands");
   EXPECT_TRUE(s["ok"].get<bool>());
   EXPECT_TRUE(s["detected"].empty());
-  // A transport fault from the command line: detected as a lost drive.
+  // A transport fault from the command line: a lost drive, then the restore (the node needs a
+  // heartbeat period or two to come back after the repair).
+  const std::string restore = ::testing::TempDir() + "canopen_restore.jsonl";
+  {
+    std::ofstream o(restore);
+    for (const char* l :
+         {R"({"cmd":"enable"})", R"({"cmd":"wait","until":"emergency","timeout":20})",
+          R"({"cmd":"repair"})", R"({"cmd":"wait","s":0.1})", R"({"cmd":"reset"})",
+          R"({"cmd":"start"})",
+          R"({"cmd":"wait","until":"waiting_for_calibration_ok","timeout":60})"})
+      o << l << "\n";
+  }
   const test::CliRun f = test::run(
-      "run sophia3 --backend canopen:virtual --json --inject silent_node@5:upper_left --script " +
-          std::string(CABLEKIT_TEST_DATA_DIR) + "/../data/therapies/sophia3_fault_restore.jsonl",
+      "run sophia3 --backend canopen:virtual --json --inject silent_node@2:upper_left --script " +
+          restore,
       false);
+  EXPECT_EQ(f.status, 0) << "detected, restored, no other fault: ok";
   EXPECT_NE(f.out.find("\"fault\":\"drive_lost\""), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("\"injected_detected\":true"), std::string::npos) << f.out;
+  EXPECT_NE(f.out.find("\"state\":\"waiting_for_calibration_ok\""), std::string::npos) << f.out;
   const test::CliRun can0 = test::run("run sophia3 --backend canopen:can0 --script " + script);
   EXPECT_EQ(can0.status, 2) << can0.out;
   EXPECT_NE(can0.out.find("'can0'"), std::string::npos) << can0.out;

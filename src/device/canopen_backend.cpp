@@ -119,8 +119,7 @@ std::string CanopenBackendOptions::validate(const RobotModel& model) const {
       return fmt::format("drive node {}: a block axis runs in cyclic synchronous position (8)",
                          s.node);
     if (!(s.rated_torque > 0 && s.max_torque > 0 && s.increments > 0))
-      return fmt::format("drive node {}: rated_torque, max_torque, increments must be > 0",
-                         s.node);
+      return fmt::format("drive node {}: rated_torque, max_torque, increments must be > 0", s.node);
     if (motor && s.max_torque / s.rated_torque * 1000 > 32767)
       return fmt::format("drive node {}: max_torque beyond 32767 per mille of rated_torque",
                          s.node);
@@ -148,11 +147,12 @@ class CanopenBackend::PlantMotor final : public SlaveMotor {
       const int i = s_.axis;
       const bool torque = d.enabled && !d.use_velocity && d.mode == 10;
       c.value[i] = torque ? d.torque * s_.rated_torque / 1000.0 : 0.0;
-      // The drive's brake output: engaged whenever the power stage is off.
+      // The drive's brake output: engaged whenever the drive delivers no torque (power stage
+      // off, or stopping: quick stop, fault reaction), the brake being a torque motor's stop.
       const bool has_brake =
           i < static_cast<int>(b_.dev_.brakes.size()) && b_.dev_.brakes[static_cast<size_t>(i)];
-      c.brake.set(static_cast<size_t>(i), !d.enabled && has_brake);
-      on_ = d.enabled;
+      c.brake.set(static_cast<size_t>(i), !torque && has_brake);
+      on_ = torque;
       const Winch& w = b_.model_.cable(i).winch;
       const double cpt = w.counts_per_turn > 0 ? w.counts_per_turn : 1.0;
       f.position = clampToInt32(static_cast<double>(r.encoder_counts[i]));
@@ -206,8 +206,8 @@ CanopenBackend::CanopenBackend(const RobotModel& model, const CanopenBackendOpti
   const bool virt = opt_.transport == "virtual";
   if (virt) {
     if (std::abs(opt_.plant.period - period_) > 1e-12)
-      throw Error(fmt::format("backend {}: the plant's period {} s is not the device's {} s",
-                              where, opt_.plant.period, period_));
+      throw Error(fmt::format("backend {}: the plant's period {} s is not the device's {} s", where,
+                              opt_.plant.period, period_));
     bus_ = std::make_unique<VirtualCanBus>();
     master_port_ = &bus_->attach();
   } else {
@@ -242,6 +242,8 @@ CanopenBackend::CanopenBackend(const RobotModel& model, const CanopenBackendOpti
   not_disabled_.assign(nd, 0);
   boot_ups_.assign(nd, 0);
   reconfiguring_.assign(nd, false);
+  last_start_.assign(nd, -1000);
+  residual_.assign(nd, 0.0);
   // The sample held between fresh readings.
   last_.encoder_counts.setZero(n);
   last_.motor_angle.setZero(n);
@@ -295,10 +297,9 @@ void CanopenBackend::inject(const BusFaultInjection& f) {
   if (!(std::isfinite(f.time) && f.time >= 0) || f.count < 1)
     throw Error(fmt::format("inject {}: time must be >= 0 (s) and count >= 1", toString(f.kind)));
   pending_.push_back(f);
-  std::stable_sort(pending_.begin(), pending_.end(),
-                   [](const BusFaultInjection& a, const BusFaultInjection& b) {
-                     return a.time < b.time;
-                   });
+  std::stable_sort(
+      pending_.begin(), pending_.end(),
+      [](const BusFaultInjection& a, const BusFaultInjection& b) { return a.time < b.time; });
 }
 
 void CanopenBackend::applyBusFaults() noexcept {
@@ -385,8 +386,7 @@ void CanopenBackend::start() {
   }
   auto sdoBusy = [&] {
     for (int k = 0; k < nd; ++k) {
-      if (master_->sdoState(k) == SdoQueueState::Failed)
-        fail(toString(master_->sdoFailure(k)));
+      if (master_->sdoState(k) == SdoQueueState::Failed) fail(toString(master_->sdoFailure(k)));
       if (master_->sdoState(k) == SdoQueueState::Busy) return true;
     }
     return false;
@@ -401,7 +401,8 @@ void CanopenBackend::start() {
   for (auto& d : drive_) d->request(S::SwitchOnDisabled);
   auto ready = [&] {
     for (int k = 0; k < nd; ++k)
-      if (master_->nmtState(k) != NmtState::Operational || !drive_[static_cast<size_t>(k)]->fresh() ||
+      if (master_->nmtState(k) != NmtState::Operational ||
+          !drive_[static_cast<size_t>(k)]->fresh() ||
           drive_[static_cast<size_t>(k)]->state() != S::SwitchOnDisabled)
         return false;
     return true;
@@ -452,8 +453,11 @@ void CanopenBackend::recover(int k) noexcept {
   }
   const NmtState st = master_->nmtState(k);
   if (!reconfiguring_[sk] && inhibited_ && !master_->lost(k) &&
-      (st == NmtState::PreOperational || st == NmtState::Stopped) && cycles_ % 10 == 0)
+      (st == NmtState::PreOperational || st == NmtState::Stopped) &&
+      cycles_ - last_start_[sk] >= 5) {  // once per heartbeat period at most
     master_->nmt(NmtCommand::Start, spec_[sk].node);
+    last_start_[sk] = cycles_;
+  }
 }
 
 BackendStatus CanopenBackend::read(SensorReadings& r) noexcept {
@@ -481,8 +485,8 @@ BackendStatus CanopenBackend::read(SensorReadings& r) noexcept {
     recover(slot);
     const int a = spec_[k].axis;
     bool fresh = d.fresh() && !master_->lost(slot) && !faulted(d.state()) &&
-                 !((emcy_cycle_ >> k) & 1u) &&
-                 master_->nmtState(slot) == NmtState::Operational && !reconfiguring_[k];
+                 !((emcy_cycle_ >> k) & 1u) && master_->nmtState(slot) == NmtState::Operational &&
+                 !reconfiguring_[k];
     if (a >= n) fresh = fresh && (master_->fresh(slot) & 0x4u) != 0;  // TPDO3: the switches
     stale_[k] = fresh ? 0 : stale_[k] + 1;
     last_.fresh.set(static_cast<size_t>(a), fresh);
@@ -552,9 +556,14 @@ BackendStatus CanopenBackend::write(const DriveCommand& c) noexcept {
     bool on = !inhibited_ && !latched_[k];
     if (a < n && c.brake[static_cast<size_t>(a)]) on = false;
     if (a < n) {
-      const double per_mille = 1000.0 / s.rated_torque;
+      // Per mille of the rated torque, the rounding error carried to the next period (error
+      // feedback): the torque averaged over a few periods is the command, not its 1 per mille
+      // steps (0.1 N of Sophia-3's cable tension, which its force tunnel would feel).
       const double tau = std::clamp(usable ? c.value[a] : 0.0, -s.max_torque, s.max_torque);
-      d.setTargets(on ? clampToInt16(tau * per_mille) : std::int16_t{0}, 0);
+      const double want = tau * 1000.0 / s.rated_torque + residual_[k];
+      const std::int16_t sent = on ? clampToInt16(want) : std::int16_t{0};
+      residual_[k] = on ? std::clamp(want - sent, -0.5, 0.5) : 0.0;
+      d.setTargets(sent, 0);
     } else {
       const int b = a - n;
       if (!on)  // off: the set-point stays where the axis is, so that enabling does not jump
@@ -569,8 +578,10 @@ BackendStatus CanopenBackend::write(const DriveCommand& c) noexcept {
     // is not heard is taken out of operational by NMT, which faults it (power stage off, brake
     // on): repeated every 10 cycles while it lasts.
     const bool running = d.state() == S::OperationEnabled || d.state() == S::QuickStopActive;
-    not_disabled_[k] = !on && (running || stale_[k] > 0) ? not_disabled_[k] + 1 : 0;
-    if (not_disabled_[k] >= dev_.faults.drive_lost_cycles && not_disabled_[k] % 10 == 3) {
+    const bool operational = master_->nmtState(static_cast<int>(k)) == NmtState::Operational;
+    not_disabled_[k] = !on && operational && (running || stale_[k] > 0) ? not_disabled_[k] + 1 : 0;
+    const int after = dev_.faults.drive_lost_cycles + 2;
+    if (not_disabled_[k] >= after && (not_disabled_[k] - after) % 10 == 0) {
       master_->nmt(NmtCommand::EnterPreOperational, s.node);
       ++status_.nmt_stops;
     }

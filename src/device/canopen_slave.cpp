@@ -109,7 +109,7 @@ SimulatedCia402Drive::SimulatedCia402Drive(CanTransport& port, const SimulatedDr
       addEntry(static_cast<std::uint16_t>(0x1A00 + n), s, s == 0 ? 1 : 4, RW, false, 0);
     }
   }
-  addEntry(0x603F, 0, 2, R, true, 0);  // error code
+  addEntry(0x603F, 0, 2, R, true, 0);          // error code
   addEntry(kAbortOption, 0, 2, RW, false, 1);  // abort connection option: 1 fault
   addEntry(kCw, 0, 2, RW, true, 0);
   addEntry(kSw, 0, 2, R, true, 0);

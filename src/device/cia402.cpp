@@ -136,7 +136,7 @@ void Cia402Drive::receive() noexcept {
 void Cia402Drive::transmit() noexcept {
   const Cia402State s = state();
   cw_ = s == Cia402State::Fault && !allow_reset_ ? controlword::kDisableVoltage
-                                                  : cia402Controlword(s, target_, cw_);
+                                                 : cia402Controlword(s, target_, cw_);
   if (s == Cia402State::OperationEnabled && target_ == Cia402State::OperationEnabled) {
     cw_ = static_cast<std::uint16_t>(cw_ | mode_bits_);
   }

@@ -132,8 +132,8 @@ struct CanopenNodeConfig {
   /// The node's consumer time (ms) of the master's heartbeat (0x1016:01 = master id << 16 | ms)
   /// set at start-up, so that a silent master stops the node (CiA 402 0x6007); 0: not set.
   std::uint16_t master_consumer_ms = 0;
-  std::vector<PdoMap> rpdos;       ///< Master to node (0x1400/0x1600); the others are disabled.
-  std::vector<PdoMap> tpdos;       ///< Node to master (0x1800/0x1A00); the others are disabled.
+  std::vector<PdoMap> rpdos;  ///< Master to node (0x1400/0x1600); the others are disabled.
+  std::vector<PdoMap> tpdos;  ///< Node to master (0x1800/0x1A00); the others are disabled.
   /// Empty when valid, otherwise what is wrong (ids, numbers, lengths).
   std::string validate() const;
 };
@@ -146,8 +146,8 @@ struct CanopenMasterOptions {
   /// with a check every cycle, detection comes within 3 producer periods of its last heartbeat
   /// as long as this is at most 3 - (cycle / producer period).
   double heartbeat_factor = 2.0;
-  int heartbeat_id = 1;             ///< The master's own node id for its heartbeat (0x700 + id).
-  std::uint16_t heartbeat_ms = 0;   ///< The master's producer heartbeat time (ms); 0: none.
+  int heartbeat_id = 1;            ///< The master's own node id for its heartbeat (0x700 + id).
+  std::uint16_t heartbeat_ms = 0;  ///< The master's producer heartbeat time (ms); 0: none.
 };
 
 /// Why an SDO transfer failed.

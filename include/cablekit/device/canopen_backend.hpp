@@ -25,8 +25,9 @@ struct CanopenDriveSpec {
   /// Cyclic synchronous torque (cable motors) or position (block axes).
   Cia402Mode mode = Cia402Mode::CyclicSynchronousTorque;
   int axis = 0;  ///< Cable index for a motor, numCables() + block index for a block axis.
-  double rated_torque = 1.0;  ///< Motor rated torque 0x6076 (N m): 0x6071/0x6077 are per mille of it.
-  double max_torque = 1.0;    ///< Largest torque ever sent (N m, the winch's max_torque).
+  double rated_torque =
+      1.0;                  ///< Motor rated torque 0x6076 (N m): 0x6071/0x6077 are per mille of it.
+  double max_torque = 1.0;  ///< Largest torque ever sent (N m, the winch's max_torque).
   /// Block axes: position increments per metre (or radian) of block travel.
   double increments = 1.0;
 };
@@ -55,7 +56,7 @@ bool parseBusFault(const std::string& s, BusFaultInjection::Kind& out) noexcept;
 struct CanopenBackendOptions {
   /// "virtual" (simulated drives and plant) or a SocketCAN interface name ("can0").
   std::string transport = "virtual";
-  std::vector<CanopenDriveSpec> drives;  ///< Empty: canopenDrives(model).
+  std::vector<CanopenDriveSpec> drives;    ///< Empty: canopenDrives(model).
   std::uint16_t drive_heartbeat_ms = 10;   ///< The drives' producer heartbeat (0x1017).
   std::uint16_t master_heartbeat_ms = 10;  ///< The master's producer heartbeat.
   std::uint16_t master_consumer_ms = 25;   ///< The drives' consumer time of it (0x1016:01).
@@ -75,13 +76,13 @@ std::vector<CanopenDriveSpec> canopenDrives(const RobotModel& model);
 /// What the backend saw of the bus (diagnostics, tests).
 struct CanopenBackendStatus {
   bool started = false;
-  bool bus_off = false;          ///< The master's transport reported bus-off or an I/O error.
-  long emergencies = 0;          ///< EMCY messages with an error code (not 0x0000).
-  std::uint16_t last_emcy = 0;   ///< The last such code.
-  int last_emcy_node = 0;        ///< Its node.
-  long pdo_length_errors = 0;    ///< TPDOs of a wrong length, all nodes.
-  long nmt_stops = 0;            ///< Drives forced out of operational by NMT (see write()).
-  long restarts = 0;             ///< Nodes configured again after a boot-up.
+  bool bus_off = false;         ///< The master's transport reported bus-off or an I/O error.
+  long emergencies = 0;         ///< EMCY messages with an error code (not 0x0000).
+  std::uint16_t last_emcy = 0;  ///< The last such code.
+  int last_emcy_node = 0;       ///< Its node.
+  long pdo_length_errors = 0;   ///< TPDOs of a wrong length, all nodes.
+  long nmt_stops = 0;           ///< Drives forced out of operational by NMT (see write()).
+  long restarts = 0;            ///< Nodes configured again after a boot-up.
 };
 
 /// The CANopen backend.
@@ -145,18 +146,20 @@ class CanopenBackend final : public DriveBackend {
   std::vector<std::unique_ptr<PlantMotor>> motors_;
   std::vector<std::unique_ptr<SimulatedCia402Drive>> slaves_;
   std::vector<VirtualCanPort*> slave_ports_;
-  DriveCommand staged_;      // what the drives' power stages apply to the plant
-  SensorReadings sample_;    // the plant's sample the drives read at the last SYNC
+  DriveCommand staged_;    // what the drives' power stages apply to the plant
+  SensorReadings sample_;  // the plant's sample the drives read at the last SYNC
   bool plant_running_ = false;
   std::vector<BusFaultInjection> pending_;
   // The cyclic exchange.
   SensorReadings last_;
   std::vector<std::int32_t> position_sp_;  // block axes' set-points (increments)
-  std::vector<bool> latched_;  // drive k kept off until the device is inhibited
+  std::vector<bool> latched_;              // drive k kept off until the device is inhibited
   std::vector<int> stale_, not_disabled_;
   std::array<double, kMaxCables> last_time_{};  // time of each motor's last fresh sample
   std::vector<int> boot_ups_;
   std::vector<bool> reconfiguring_;
+  std::vector<long> last_start_;  // cycle of the last NMT start sent to drive k
+  std::vector<double> residual_;  // torque rounding error carried over (per mille)
   std::uint32_t emcy_cycle_ = 0;  // bit k: drive k sent an error EMCY in this cycle
   long cycles_ = 0;
   bool inhibited_ = true;

@@ -28,7 +28,7 @@ struct SlaveMotorFeedback {
   std::int32_t velocity = 0;  ///< Increments/s.
   std::int16_t torque = 0;    ///< Per mille of rated torque.
   bool negative_limit = false, positive_limit = false;  ///< Limit (proximity) switch inputs.
-  bool home_switch = false;  ///< Home switch input (0x60FD bit 2).
+  bool home_switch = false;                             ///< Home switch input (0x60FD bit 2).
   /// Manufacturer-specific digital inputs: bits 16..31 of 0x60FD (the lower bits are ignored).
   std::uint32_t inputs = 0;
 };
