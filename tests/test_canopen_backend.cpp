@@ -259,6 +259,34 @@ TEST_F(CanopenBackendTest, TransportFaultsAreDetectedInhibitedAndRestored) {
   }
 }
 
+TEST_F(CanopenBackendTest, ADriveFaultStopsTheDeviceAndStaysOffUntilRepaired) {
+  Device d(*model_, true);
+  ASSERT_TRUE(d.calibrate());
+  d.can->slave(2)->setFault(0x2310, true);  // over-current in the lower drive: EMCY, fault
+  const long at = d.runtime->cycles();
+  ASSERT_TRUE(d.until(S::Emergency, 0.1));
+  ASSERT_FALSE(d.faults.empty());
+  EXPECT_EQ(d.faults.front().kind, FaultKind::DriveLost);
+  EXPECT_EQ(d.faults.front().cable, 2);
+  EXPECT_LE(d.faults.front().cycle - at, 4);
+  EXPECT_EQ(d.can->status().last_emcy, 0x2310);
+  EXPECT_EQ(d.can->status().last_emcy_node, 30);
+  // The cause still there: the fault is not reset, start is refused, the drive stays off.
+  d.wait(0.1);
+  d.send(DeviceEvent::Reset);
+  d.send(DeviceEvent::Start);
+  d.wait(0.1);
+  EXPECT_EQ(d.runtime->state(), S::Emergency);
+  EXPECT_EQ(d.can->driveState(2), Cia402State::Fault);
+  // Repaired: reset while inhibited, then the restore.
+  d.can->slave(2)->setFault(0x2310, false);
+  d.wait(0.05);
+  EXPECT_EQ(d.can->driveState(2), Cia402State::SwitchedOn);
+  d.send(DeviceEvent::Reset);
+  d.send(DeviceEvent::Start);
+  EXPECT_TRUE(d.until(S::WaitingForCalibrationOk, 60)) << toString(d.runtime->state());
+}
+
 TEST_F(CanopenBackendTest, ShortFrameLossIsTolerated) {
   Device d(*model_, true);
   ASSERT_TRUE(d.calibrate());

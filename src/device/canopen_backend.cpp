@@ -579,7 +579,8 @@ BackendStatus CanopenBackend::write(const DriveCommand& c) noexcept {
     // on): repeated every 10 cycles while it lasts.
     const bool running = d.state() == S::OperationEnabled || d.state() == S::QuickStopActive;
     const bool operational = master_->nmtState(static_cast<int>(k)) == NmtState::Operational;
-    not_disabled_[k] = !on && operational && (running || stale_[k] > 0) ? not_disabled_[k] + 1 : 0;
+    const bool heard = d.fresh() && !master_->lost(static_cast<int>(k));
+    not_disabled_[k] = !on && operational && (running || !heard) ? not_disabled_[k] + 1 : 0;
     const int after = dev_.faults.drive_lost_cycles + 2;
     if (not_disabled_[k] >= after && (not_disabled_[k] - after) % 10 == 0) {
       master_->nmt(NmtCommand::EnterPreOperational, s.node);

@@ -9,6 +9,7 @@
 #include <cstdint>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cablekit/device/can.hpp"
@@ -118,8 +119,11 @@ class CanopenBackend final : public DriveBackend {
   const CanopenBackendStatus& status() const noexcept { return status_; }
   Cia402State driveState(int k) const noexcept { return drive_[static_cast<size_t>(k)]->state(); }
   const CanopenMaster& master() const noexcept { return *master_; }
-  /// canopen:virtual: the simulated drive k.
+  /// canopen:virtual: the simulated drive k (its faults: SimulatedCia402Drive::setFault).
   const SimulatedCia402Drive* slave(int k) const noexcept;
+  SimulatedCia402Drive* slave(int k) noexcept {
+    return const_cast<SimulatedCia402Drive*>(std::as_const(*this).slave(k));
+  }
   /// Frames put on the virtual bus so far (0 on SocketCAN).
   long framesSent() const noexcept;
 
