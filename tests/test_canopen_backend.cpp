@@ -7,6 +7,7 @@
 #include <fstream>
 #include <memory>
 #include <string>
+#include <utility>
 #include <vector>
 
 #include "cablekit/device/canopen_backend.hpp"
@@ -115,6 +116,116 @@ struct Device {
   long tracked = 0;
   int id = 0;
 };
+
+/// A master (id 1) and one drive (node 10) on a virtual bus, with a port that hears every frame.
+struct HeartbeatRig {
+  explicit HeartbeatRig(std::int16_t abort_option)
+      : master(bus.attach(),
+               [] {
+                 CanopenMasterOptions o;
+                 o.heartbeat_ms = 10;
+                 return o;
+               }()),
+        observer(bus.attach()),
+        motor(-5000, 5000, 0),
+        slave(bus.attach(), SimulatedDriveOptions{10}, motor),
+        drive(master, 0) {
+    CanopenNodeConfig c = cia402NodeConfig(10, Cia402Mode::CyclicSynchronousTorque, 10);
+    c.master_consumer_ms = 25;
+    master.addNode(c);
+    slave.powerOn(0);
+    queueCia402Setup(master, 0, Cia402Mode::CyclicSynchronousTorque);
+    master.sdoWrite(0, od::kAbortConnectionOption, 0, static_cast<std::uint16_t>(abort_option), 2);
+  }
+  /// One 1 ms cycle; the frames the observer heard, with their time.
+  void cycle() {
+    master.process(now);
+    drive.update();
+    master.sync(now);
+    bus.tick();
+    slave.step(now);
+    bus.tick();
+    CanFrame f;
+    while (observer.receive(f) == CanStatus::Ok) heard.push_back({now, f});
+    now += 1000;
+  }
+  VirtualCanBus bus;
+  CanopenMaster master;
+  VirtualCanPort& observer;
+  IdealSlaveMotor motor;
+  SimulatedCia402Drive slave;
+  Cia402Drive drive;
+  std::vector<std::pair<Micros, CanFrame>> heard;
+  Micros now = 0;
+};
+
+TEST(CanopenHeartbeat, MasterProducesItsHeartbeatAndADriveFaultsWhenItStops) {
+  HeartbeatRig r(1);
+  for (int c = 0; c < 200; ++c) r.cycle();
+  ASSERT_EQ(r.master.sdoState(0), SdoQueueState::Idle) << toString(r.master.sdoFailure(0));
+  // CiA 301 heartbeat of node 1: COB-ID 0x701, one byte, 05 operational, every 10 ms.
+  std::vector<Micros> beats;
+  for (const auto& [t, f] : r.heard)
+    if (f.id == 0x701) {
+      EXPECT_EQ(f.dlc, 1);
+      EXPECT_EQ(f.data[0], 0x05);
+      beats.push_back(t);
+    }
+  ASSERT_GE(beats.size(), 19u);
+  for (size_t k = 1; k < beats.size(); ++k) EXPECT_EQ(beats[k] - beats[k - 1], 10000);
+  std::uint32_t consumer = 0;
+  ASSERT_TRUE(r.slave.read(0x1016, 1, consumer));
+  EXPECT_EQ(consumer, 0x00010019u);  // node 1, 25 ms
+  r.master.nmt(NmtCommand::Start, 0);
+  r.drive.request(Cia402State::OperationEnabled);
+  for (int c = 0; c < 20; ++c) r.cycle();
+  ASSERT_EQ(r.drive.state(), Cia402State::OperationEnabled);
+  // The master falls silent just after a heartbeat: the drive faults 25 ms after it.
+  auto beat = [&] {
+    for (const auto& hf : r.heard)
+      if (hf.second.id == 0x701) return true;
+    return false;
+  };
+  do {
+    r.heard.clear();
+    r.cycle();
+  } while (!beat());
+  const Micros last = r.now - 1000;
+  r.bus.faults().drop_id = 0x701;  // no heartbeat, but SYNCs and RPDOs still come
+  r.heard.clear();
+  Micros faulted = -1;
+  for (int c = 0; c < 40 && faulted < 0; ++c) {
+    r.cycle();
+    if (cia402State(r.slave.statusword()) == Cia402State::FaultReactionActive ||
+        cia402State(r.slave.statusword()) == Cia402State::Fault)
+      faulted = r.now - 1000;
+  }
+  ASSERT_GE(faulted, 0);
+  EXPECT_GT(faulted - last, 25000);
+  EXPECT_LE(faulted - last, 27000);
+  bool emcy = false;
+  for (const auto& [t, f] : r.heard)
+    if (f.id == 0x08A && f.dlc == 8)
+      emcy = emcy || (f.data[0] == 0x30 && f.data[1] == 0x81 && (f.data[2] & 0x10) != 0);
+  EXPECT_TRUE(emcy) << "EMCY 0x8130 (heartbeat error) with the communication bit of 0x1001";
+  EXPECT_TRUE(r.slave.masterLost());
+  // The master back: the fault is reset by the master (controlword bit 7).
+  r.bus.faults().drop_id = -1;
+  for (int c = 0; c < 20; ++c) r.cycle();
+  EXPECT_EQ(r.drive.state(), Cia402State::OperationEnabled);
+}
+
+TEST(CanopenHeartbeat, AbortConnectionOptionZeroKeepsTheDriveRunning) {
+  HeartbeatRig r(0);
+  for (int c = 0; c < 200; ++c) r.cycle();
+  r.master.nmt(NmtCommand::Start, 0);
+  r.drive.request(Cia402State::OperationEnabled);
+  for (int c = 0; c < 20; ++c) r.cycle();
+  r.bus.faults().drop_id = 0x701;
+  for (int c = 0; c < 60; ++c) r.cycle();
+  EXPECT_TRUE(r.slave.masterLost());
+  EXPECT_EQ(cia402State(r.slave.statusword()), Cia402State::OperationEnabled);
+}
 
 class CanopenBackendTest : public ::testing::Test {
  protected:
