@@ -10,6 +10,9 @@ export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 # Depend mode: on a miss ccache takes the headers from the compiler's .d file instead of running
 # the preprocessor first (0.3-0.5 s per test source, measured); hits are the same direct-mode hits.
 export CCACHE_DEPEND="${CCACHE_DEPEND:-true}"
+# Paths under the checkout hash as relative ones: a second clone on the same machine reuses the
+# objects whose command lines differ only in where the clone is.
+export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 
 # stage NAME COMMAND...: runs COMMAND and records its wall seconds and the user+sys seconds of
 # the processes it ran (bash's `times`, children of this shell); the table is printed at exit.
