@@ -28,6 +28,11 @@ find_package(CLI11 REQUIRED)
 target_sources(cablekit_tests PRIVATE fuzz/targets.cpp ${PROJECT_SOURCE_DIR}/apps/format.cpp
                ${PROJECT_SOURCE_DIR}/apps/common.cpp ${PROJECT_SOURCE_DIR}/apps/progress.cpp)
 target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
+# CUBE^2's board firmware: the protocol and the portable core are tested on the host
+# (tests/test_serial_*.cpp, tests/test_firmware_*.cpp).
+target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common
+                           ${PROJECT_SOURCE_DIR}/firmware/cube2_board
+                           ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 include(GoogleTest)
 gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
