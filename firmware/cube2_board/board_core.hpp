@@ -62,7 +62,10 @@ class Encoders {
   Encoders() { reset(); }
   void reset() {
     errors_ = 0;
-    for (uint8_t i = 0; i < kChannels; ++i) count_[i] = 0, ab_[i] = 0;
+    for (uint8_t i = 0; i < kChannels; ++i) {
+      count_[i] = 0;
+      ab_[i] = 0;
+    }
   }
   /// The step from prev to next: +1, -1, 0 (no change) or 2 (impossible).
   static int8_t step(uint8_t prev, uint8_t next) {
@@ -78,9 +81,9 @@ class Encoders {
     const int8_t s = step(ab_[ch], ab);
     ab_[ch] = ab;
     if (s == 2)
-      errors_ |= static_cast<uint8_t>(1u << ch);
+      errors_ = static_cast<uint8_t>(errors_ | (1u << ch));
     else
-      count_[ch] += s;
+      count_[ch] = count_[ch] + s;
   }
   int32_t count(uint8_t ch) const { return count_[ch]; }
   uint8_t state(uint8_t ch) const { return ab_[ch]; }
@@ -118,7 +121,8 @@ class BoardCore {
     ticked_ = false;
     ack_seq_ = 0;
     tx_seq_ = 0;
-    tx_head_ = tx_tail_ = 0;
+    tx_head_ = 0;
+    tx_tail_ = 0;
     tx_dropped_ = 0;
     rx_ = proto::Receiver();
     for (uint8_t i = 0; i < kChannels; ++i) {
