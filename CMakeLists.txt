@@ -82,6 +82,8 @@ add_subdirectory(src)
 target_link_libraries(cablekit PRIVATE Pagmo::pagmo)
 add_subdirectory(json)
 add_subdirectory(apps)
+# CUBE^2's board firmware (avr-g++, when installed): sets CUBE2_BOARD_ELF for the tests.
+add_subdirectory(firmware)
 
 if(BUILD_TESTING)
   add_subdirectory(tests)

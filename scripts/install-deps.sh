@@ -2,6 +2,8 @@
 # Installs, from Debian 12 packages only, exactly what cablekit's build and tests need.
 # Idempotent: packages already present are left alone and nothing is fetched for them.
 # clang and libclang-rt-14-dev (libFuzzer, which clang only recommends) build the fuzz targets;
+# gcc-avr, binutils-avr and avr-libc build CUBE^2's board firmware, simavr and libsimavr-dev run
+# it in its integration test (docs/drives.md "Serial board (CUBE²)");
 # lld links (CMakeLists.txt, CABLEKIT_LLD).
 set -euo pipefail
 
@@ -12,6 +14,7 @@ packages=(
   gnuplot-nox libpagmo-dev libtinyxml2-dev
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin
+  gcc-avr binutils-avr avr-libc simavr libsimavr-dev
 )
 
 missing=()

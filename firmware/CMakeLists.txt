@@ -1,0 +1,33 @@
+# CUBE^2's board firmware for the ATmega2560 (Arduino Mega 2560), docs/drives.md "Serial board
+# (CUBE²)": built with avr-g++ when it is installed (Debian gcc-avr and avr-libc,
+# scripts/install-deps.sh). The portable core and the protocol are header-only and also tested
+# on the host (tests/test_firmware_*.cpp, tests/test_serial_*.cpp).
+find_program(AVR_GXX avr-g++)
+find_program(AVR_SIZE avr-size)
+find_program(AVR_OBJCOPY avr-objcopy)
+set(CUBE2_BOARD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/avr/main.cpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/board_core.hpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/common/cube2_protocol.hpp)
+if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
+  set(CUBE2_BOARD_ELF ${CMAKE_CURRENT_BINARY_DIR}/cube2_board.elf)
+  set(CUBE2_BOARD_ELF ${CUBE2_BOARD_ELF} PARENT_SCOPE)
+  set(build_args -DAVR_GXX=${AVR_GXX} -DAVR_SIZE=${AVR_SIZE} -DAVR_OBJCOPY=${AVR_OBJCOPY}
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR})
+  add_custom_command(OUTPUT ${CUBE2_BOARD_ELF} ${CMAKE_CURRENT_BINARY_DIR}/cube2_board.hex
+    COMMAND ${CMAKE_COMMAND} ${build_args} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DQUIET=ON
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
+    DEPENDS ${CUBE2_BOARD_SOURCES} ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
+    COMMENT "avr-g++: CUBE^2 board firmware (ATmega2560)")
+  add_custom_target(cube2_board_firmware ALL DEPENDS ${CUBE2_BOARD_ELF})
+  if(BUILD_TESTING)
+    # Compiles the firmware afresh in a scratch folder and reports its flash and RAM (avr-size).
+    add_test(NAME firmware.cube2_board_avr_build
+      COMMAND ${CMAKE_COMMAND} ${build_args} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/test-build
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake)
+    set_tests_properties(firmware.cube2_board_avr_build PROPERTIES TIMEOUT 300)
+  endif()
+else()
+  message(STATUS "avr-g++, avr-size or avr-objcopy not found: CUBE^2's board firmware is not "
+                 "built and its AVR tests are skipped (scripts/install-deps.sh installs gcc-avr "
+                 "avr-libc)")
+endif()
