@@ -22,6 +22,8 @@
 #include "cablekit/control/force_control.hpp"
 #include "cablekit/device/realtime.hpp"
 #include "cablekit/device/runtime.hpp"
+#include "cablekit/device/serial_backend.hpp"
+#include "cablekit/device/serial_sim_board.hpp"
 #include "cablekit/device/simulated_person.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/inverse.hpp"
@@ -246,9 +248,19 @@ std::string cableName(const RobotModel& m, int i) {
 
 int cmdRun(const RunArgs& a) {
   const RobotModel model = loadRobot(a.robot);
-  if (a.backend != "sim")
-    throw Error(
-        fmt::format("--backend {}: this build has the simulated backend only (sim)", a.backend));
+  // serial:PATH is CUBE^2's board on a port, serial:sim the simulated board behind a pty.
+  const bool serialDrives = a.backend.rfind("serial:", 0) == 0;
+  const std::string serialPath = serialDrives ? a.backend.substr(7) : "";
+  const bool serialPort = serialDrives && serialPath != "sim";
+  if (a.backend != "sim" && !serialDrives)
+    throw Error(fmt::format("--backend {}: unknown (sim, serial:PATH, serial:sim)", a.backend));
+  if (serialDrives && serialPath.empty())
+    throw Error("--backend serial:: give the port (serial:/dev/ttyACM0) or serial:sim");
+  if (serialPort && !a.realtime)
+    throw Error(fmt::format("--backend {}: a real port runs in wall-clock time: add --realtime",
+                            a.backend));
+  if (serialPort && !a.inject.empty())
+    throw Error("--inject: faults go into the simulated device (--backend sim or serial:sim)");
   const DeviceSpec& dev = model.device();
   const double period = 1.0 / dev.control_rate;
 
@@ -303,7 +315,24 @@ int cmdRun(const RunArgs& a) {
     injections.push_back(parseInjection(t, model));
     backend.inject(injections.back());
   }
-  Runtime rt(model, backend, ro);
+  // The drives the runtime talks to: the simulated device, or a serial board (in front of it).
+  std::unique_ptr<SimulatedSerialBoard> serialBoard;
+  std::unique_ptr<SerialBackend> serial;
+  DriveBackend* drives = &backend;
+  if (serialDrives) {
+    SerialBackendOptions o;
+    o.period = period;
+    o.motor = ro.controller.dc_motor;
+    o.path = serialPath;
+    if (!serialPort) {
+      serialBoard = std::make_unique<SimulatedSerialBoard>(model, backend);
+      o.path = serialBoard->path();
+      o.clock = serialBoard.get();
+    }
+    serial = std::make_unique<SerialBackend>(model, o);
+    drives = serial.get();
+  }
+  Runtime rt(model, *drives, ro);
 
   // Script.
   std::unique_ptr<std::istream> file;
@@ -418,7 +447,7 @@ int cmdRun(const RunArgs& a) {
     CycleTiming timing;
     timing.late = late;
     rt.cycle(timing);
-    backend.advance();
+    drives->advance();
     last = rt.row();
     cycled = true;
     if (!a.out.empty()) appendRuntimeRow(last, record);
@@ -595,6 +624,17 @@ int cmdRun(const RunArgs& a) {
   } else {
     jit["mode"] = "simulated time (--realtime for wall-clock timing)";
   }
+  // The serial link's counters (null for --backend sim).
+  auto serialSummary = [&]() -> json {
+    if (!serial) return nullptr;
+    const SerialLinkStats& l = serial->stats();
+    return {{"port", serial->path()},       {"link", toString(serial->linkState())},
+            {"frames", l.frames},           {"statuses", l.statuses},
+            {"errors", l.errors},           {"bad_crc", l.bad_crc},
+            {"lost", l.lost},               {"resyncs", l.resyncs},
+            {"links_lost", l.links_lost},   {"reconnects", l.reconnects},
+            {"board_rx_errors", l.board_rx_errors}};
+  };
   // A run that ends in emergency did not end well, even where the stop was the expected answer
   // to an injected fault ("injected_detected" says whether every injection was seen).
   const bool stopped = rt.state() == DeviceState::Emergency;
@@ -615,6 +655,7 @@ int cmdRun(const RunArgs& a) {
                  {"jitter", jit},
                  {"injected_detected", !missed},
                  {"ended_in_emergency", stopped},
+                 {"serial", serialSummary()},
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
@@ -635,6 +676,11 @@ int cmdRun(const RunArgs& a) {
       fmt::print("loop jitter: p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us, {} overruns{}\n",
                  jitter.p50 * 1e6, jitter.p99 * 1e6, jitter.max * 1e6, jitter.overruns,
                  rtSetup.message.empty() ? "" : " (" + rtSetup.message + ")");
+    if (serial)
+      fmt::print("serial link {} ({}): {} frames, {} dropped ({} CRC), {} lost, {} resyncs\n",
+                 serial->path(), toString(serial->linkState()), serial->stats().frames,
+                 serial->stats().errors, serial->stats().bad_crc, serial->stats().lost,
+                 serial->stats().resyncs);
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
     if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
     if (!a.out.empty()) fmt::print("wrote {}.csv\n", a.out);
@@ -650,7 +696,9 @@ void addRunCommands(CLI::App& app, int& rc) {
   CLI::App* c = app.add_subcommand(
       "run", "run the device runtime: safety state machine, calibration, tasks (docs/run.md)");
   c->add_option("robot", a->robot, "built-in robot name or robot .yaml file")->required();
-  c->add_option("--backend", a->backend, "drives: sim (the simulated device)")
+  c->add_option("--backend", a->backend,
+                "drives: sim (the simulated device), serial:PATH (CUBE^2's serial board on a port, "
+                "with --realtime), serial:sim (the simulated board behind a pseudo-terminal)")
       ->capture_default_str();
   c->add_option("--script", a->script, "JSON-line host commands (file, or - for standard input)");
   c->add_option("--inject", a->inject,

@@ -31,3 +31,20 @@ else()
                  "built and its AVR tests are skipped (scripts/install-deps.sh installs gcc-avr "
                  "avr-libc)")
 endif()
+
+# simavr (Debian simavr, libsimavr-dev): the firmware's ELF in a simulated ATmega2560 with its
+# UART on a pseudo-terminal, for the integration test (tests/test_firmware_simavr.cpp) and the
+# cube2_simavr program.
+find_path(SIMAVR_INCLUDE_DIR simavr/sim_avr.h)
+find_library(SIMAVR_LIBRARY simavr)
+if(SIMAVR_INCLUDE_DIR AND SIMAVR_LIBRARY)
+  add_library(cube2_simavr_board STATIC cube2_board/simavr/avr_board.cpp)
+  target_include_directories(cube2_simavr_board PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/simavr)
+  target_include_directories(cube2_simavr_board SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIR})
+  target_link_libraries(cube2_simavr_board PUBLIC ${SIMAVR_LIBRARY} PRIVATE cablekit_warnings)
+  add_executable(cube2_simavr cube2_board/simavr/main.cpp)
+  target_link_libraries(cube2_simavr PRIVATE cube2_simavr_board cablekit_warnings)
+else()
+  message(STATUS "simavr not found (simavr/sim_avr.h, libsimavr): the firmware's simavr test is "
+                 "skipped (scripts/install-deps.sh installs simavr libsimavr-dev)")
+endif()

@@ -7,6 +7,11 @@ target_include_directories(cablekit PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
 target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp tinyxml2::tinyxml2 fmt::fmt $<BUILD_INTERFACE:cablekit_warnings>)
+# CUBE^2's board protocol and firmware core (header-only, firmware/): the serial backend and the
+# simulated board (device/serial_*.cpp) compile them in.
+target_include_directories(cablekit PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/common>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/cube2_board>
+  $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim>)
 target_compile_definitions(cablekit PRIVATE
   CABLEKIT_SOURCE_DATA_DIR="${CABLEKIT_DATA_DIR}"
   CABLEKIT_INSTALL_DATA_DIR="${CABLEKIT_INSTALL_DATA_DIR}")

@@ -33,6 +33,19 @@ target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common
                            ${PROJECT_SOURCE_DIR}/firmware/cube2_board
                            ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
+# The firmware's AVR build in simavr (tests/test_firmware_simavr.cpp), when both are there.
+if(TARGET cube2_simavr_board AND TARGET cube2_board_firmware)
+  target_link_libraries(cablekit_tests PRIVATE cube2_simavr_board)
+  target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_SIMAVR=1
+                             CUBE2_BOARD_ELF="${CUBE2_BOARD_ELF}")
+  add_dependencies(cablekit_tests cube2_board_firmware)
+elseif(TARGET cube2_simavr_board)
+  target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_SIMAVR=0
+                             CABLEKIT_SIMAVR_MISSING="avr-g++ was not found, no firmware to run")
+else()
+  target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_SIMAVR=0
+                             CABLEKIT_SIMAVR_MISSING="simavr (simavr/sim_avr.h, libsimavr) was not found")
+endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 include(GoogleTest)
 gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
@@ -44,7 +57,9 @@ if(NOT CABLEKIT_SANITIZE)
 get_target_property(CABLEKIT_LIB_SOURCES cablekit SOURCES)
 list(TRANSFORM CABLEKIT_LIB_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(cablekit_alloc_tests alloc/test_no_heap.cpp ${CABLEKIT_LIB_SOURCES})
-target_include_directories(cablekit_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include)
+target_include_directories(cablekit_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include
+  ${PROJECT_SOURCE_DIR}/firmware/common ${PROJECT_SOURCE_DIR}/firmware/cube2_board
+  ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
 target_link_libraries(cablekit_alloc_tests PRIVATE Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2 fmt::fmt GTest::gtest GTest::gtest_main
                       cablekit_warnings)
 target_compile_definitions(cablekit_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
@@ -61,6 +76,11 @@ add_executable(cablekit_session_alloc_tests alloc/test_session_no_heap.cpp)
 target_link_libraries(cablekit_session_alloc_tests PRIVATE cablekit::cablekit GTest::gtest
                       GTest::gtest_main cablekit_warnings)
 gtest_discover_tests(cablekit_session_alloc_tests DISCOVERY_TIMEOUT 60)
+# SerialBackend's read and write over the simulated CUBE^2 board, likewise.
+add_executable(cablekit_serial_alloc_tests alloc/test_serial_no_heap.cpp)
+target_link_libraries(cablekit_serial_alloc_tests PRIVATE cablekit::cablekit GTest::gtest
+                      GTest::gtest_main cablekit_warnings)
+gtest_discover_tests(cablekit_serial_alloc_tests DISCOVERY_TIMEOUT 60)
 
 endif()
 

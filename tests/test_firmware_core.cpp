@@ -112,7 +112,7 @@ TEST(FirmwareCore, HelloIsAnsweredWithLimitsThenAStatusEveryTick) {
   EXPECT_EQ(b.acks[0].protocol, proto::kProtocolVersion);
   EXPECT_EQ(b.acks[0].fw_major, kFirmwareMajor);
   EXPECT_EQ(b.acks[0].channels, 6);
-  EXPECT_EQ(b.acks[0].pwm_top, 400);
+  EXPECT_EQ(b.acks[0].pwm_top, 799);
   EXPECT_EQ(b.acks[0].tick_us, 1000);
   EXPECT_EQ(b.acks[0].host_timeout_ms, 50);
   EXPECT_EQ(b.acks[0].current_limit_ma, 2000);
@@ -176,7 +176,7 @@ TEST(FirmwareCore, StateMachineEveryTransition) {
 TEST(FirmwareCore, HostSilenceZeroesThePwmWithin50msLatched) {
   Bench b;
   b.run(16384);
-  EXPECT_EQ(b.level(), 200);
+  EXPECT_EQ(b.level(), 400);
   const std::uint32_t last_command = b.now;
   // The host goes silent: the outputs hold until the silence reaches 50 ms, then zero.
   std::uint32_t zero_at = 0;
@@ -196,13 +196,13 @@ TEST(FirmwareCore, HostSilenceZeroesThePwmWithin50msLatched) {
   b.reset();
   EXPECT_EQ(b.level(), 0);  // a reset never starts them by itself
   b.command(true, 16384);
-  EXPECT_EQ(b.level(), 200);
+  EXPECT_EQ(b.level(), 400);
   // Commands every 40 ms keep it running indefinitely.
   for (int k = 0; k < 20; ++k) {
     b.wait(40000);
     b.command(true, 16384);
   }
-  EXPECT_EQ(b.level(), 200);
+  EXPECT_EQ(b.level(), 400);
   EXPECT_EQ(b.core.state(), proto::kStateRunning);
 }
 
@@ -228,7 +228,7 @@ TEST(FirmwareCore, EmergencyStopInputLatchesUntilClosedAndReset) {
   b.reset();
   b.command(true, -8000);
   EXPECT_EQ(b.core.state(), proto::kStateRunning);
-  EXPECT_EQ(b.level(), -98);  // round(-8000 * 400 / 32767)
+  EXPECT_EQ(b.level(), -195);  // round(-8000 * 799 / 32767)
   // The host's stop, by message or by flag, latches the same way.
   b.host(proto::kEstop);
   EXPECT_EQ(b.level(), 0);
@@ -333,10 +333,10 @@ TEST(FirmwareCore, DutiesToPwmLevels) {
     std::int16_t duty;
     int level;
   };
-  // level = round(duty * 400 / 32767), halves away from zero.
-  for (const Case c : {Case{32767, 400}, Case{-32767, -400}, Case{16384, 200}, Case{0, 0},
-                       Case{40, 0}, Case{41, 1}, Case{-41, -1}, Case{8192, 100},
-                       Case{-24576, -300}}) {
+  // level = round(duty * 799 / 32767), halves away from zero.
+  for (const Case c : {Case{32767, 799}, Case{-32767, -799}, Case{16384, 400}, Case{0, 0},
+                       Case{20, 0}, Case{21, 1}, Case{-21, -1}, Case{8192, 200},
+                       Case{-24576, -599}}) {
     Bench b;
     b.run(c.duty);
     EXPECT_EQ(b.level(), c.level) << c.duty;
@@ -353,7 +353,7 @@ TEST(FirmwareCore, DutiesToPwmLevels) {
   const std::uint8_t my_seq = b.seq;
   b.host(proto::kCommand, body, proto::packCommand(c, body));
   b.wait(1000, 1000);
-  const int want[6] = {400, -400, 0, 1, -1, 244};
+  const int want[6] = {799, -799, 0, 2, -2, 488};
   for (int i = 0; i < 6; ++i) EXPECT_EQ(b.level(i), want[i]) << i;
   EXPECT_EQ(b.last().ack_seq, my_seq);
   EXPECT_EQ(b.last().state, proto::kStateRunning);
@@ -365,7 +365,7 @@ TEST(FirmwareCore, GarbageFromTheHostIsCountedAndSkipped) {
   for (std::uint8_t x : Bytes{0x55, 0x12, 0x00, 0x99, 0x98, 0x00}) b.hw.pushRx(x);
   b.command(true, 20000);
   b.wait(1000, 1000);
-  EXPECT_EQ(b.level(), 244);
+  EXPECT_EQ(b.level(), 488);
   EXPECT_EQ(b.last().rx_errors, 2);
   EXPECT_EQ(b.core.state(), proto::kStateRunning);
 }

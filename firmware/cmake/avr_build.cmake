@@ -1,11 +1,14 @@
 # Builds CUBE^2's board firmware with avr-g++ and reports its flash and RAM use (avr-size).
+# -O2, not -Os: at -Os the ATmega2560 at 16 MHz builds a status frame too slowly to send one
+# every millisecond while commands come in (simavr: 163 statuses in 202 ms at -Os, 204 at -O2;
+# docs/drives.md); flash is no constraint (10 KB of 256 KB).
 # cmake -DAVR_GXX=... -DAVR_SIZE=... -DAVR_OBJCOPY=... -DSOURCE_DIR=firmware -DOUT_DIR=... -P this
 # Fails when the compiler warns (-Werror) or the image does not fit the ATmega2560: flash above
 # 256 KiB less the 8 KiB bootloader, or static RAM above 6 KiB of the 8 KiB (2 KiB for the stack).
 file(MAKE_DIRECTORY ${OUT_DIR})
 set(elf ${OUT_DIR}/cube2_board.elf)
 execute_process(
-  COMMAND ${AVR_GXX} -std=c++14 -mmcu=atmega2560 -DF_CPU=16000000UL -Os -Wall -Wextra -Werror
+  COMMAND ${AVR_GXX} -std=c++14 -mmcu=atmega2560 -DF_CPU=16000000UL -O2 -Wall -Wextra -Werror
           -pedantic -fno-exceptions -fno-rtti -fno-threadsafe-statics -ffunction-sections
           -fdata-sections -Wl,--gc-sections -I${SOURCE_DIR}/common -I${SOURCE_DIR}/cube2_board
           ${SOURCE_DIR}/cube2_board/avr/main.cpp -o ${elf}

@@ -86,7 +86,17 @@ const int16_t kDutyFull = 32767;
 
 // ---------------------------------------------------------------------------------------------
 // CRC-16/CCITT-FALSE: width 16, poly 0x1021, init 0xFFFF, refin/refout false, xorout 0; check
-// value of "123456789" 0x29B1. Byte-wise without a table (a few shifts per byte on the AVR).
+// value of "123456789" 0x29B1. Byte-wise without a table; on the AVR avr-libc's hand-written
+// _crc_xmodem_update (the same polynomial, not reflected), since the shifts by 12 and 5 below
+// become bit-by-bit loops there (about 0.5 ms for a status frame at 16 MHz).
+#if defined(__AVR__)
+}  // namespace proto
+}  // namespace cube2
+#include <util/crc16.h>
+namespace cube2 {
+namespace proto {
+inline uint16_t crc16Update(uint16_t crc, uint8_t b) { return _crc_xmodem_update(crc, b); }
+#else
 inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
   crc = static_cast<uint16_t>((crc >> 8) | (crc << 8));
   crc ^= b;
@@ -95,6 +105,7 @@ inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
   crc ^= static_cast<uint16_t>((crc & 0xFFu) << 5);
   return crc;
 }
+#endif
 inline uint16_t crc16(const uint8_t* p, size_t n, uint16_t crc = 0xFFFF) {
   for (size_t i = 0; i < n; ++i) crc = crc16Update(crc, p[i]);
   return crc;
@@ -321,7 +332,8 @@ class Receiver {
     RxCounters z = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     c_ = z;
   }
-  /// Takes one byte.
+  /// Takes one byte: stored (the common case, kept small enough to inline), or the end of a
+  /// frame (finish()).
   RxResult push(uint8_t b) {
     ++c_.bytes;
     if (b != 0) {
@@ -331,7 +343,10 @@ class Receiver {
         overflow_ = true;
       return kRxNone;
     }
-    // Delimiter: the frame so far.
+    return finish();
+  }
+  /// The delimiter: decodes and checks the frame so far.
+  RxResult finish() {
     const uint8_t n = n_;
     const bool over = overflow_;
     n_ = 0;

@@ -24,13 +24,19 @@
 
 namespace cube2 {
 
+#if defined(__GNUC__)
+#define CUBE2_ALWAYS_INLINE inline __attribute__((always_inline))
+#else
+#define CUBE2_ALWAYS_INLINE inline
+#endif
+
 const uint8_t kFirmwareMajor = 1;
 const uint8_t kFirmwareMinor = 0;
 const uint8_t kChannels = proto::kChannels;
 
 /// Settings of the board (compiled in; the host reads them from the hello answer).
 struct BoardConfig {
-  uint16_t pwm_top;           ///< PWM counter top: 400 (20 kHz phase-correct at 16 MHz).
+  uint16_t pwm_top;           ///< PWM top: 799 (20 kHz fast PWM at 16 MHz, 800 levels).
   uint16_t tick_us;           ///< Tick (status) period: 1000 us.
   uint16_t host_timeout_ms;   ///< Host silence after which the outputs go to zero: 50 ms.
   uint16_t current_limit_ma;  ///< Current limit per channel: 2000 mA (the L298N's 2 A).
@@ -38,7 +44,7 @@ struct BoardConfig {
   uint16_t heartbeat_ms;      ///< Heartbeat period before the host says hello: 100 ms.
 };
 inline BoardConfig defaultBoardConfig() {
-  BoardConfig c = {400, 1000, 50, 2000, 20, 100};
+  BoardConfig c = {799, 1000, 50, 2000, 20, 100};
   return c;
 }
 
@@ -110,6 +116,10 @@ class BoardCore {
   /// restart), heartbeats until the host says hello.
   void boot(const BoardConfig& cfg, uint32_t now_us, bool watchdog_restart) {
     cfg_ = cfg;
+    // Divisions once (a 32-bit one costs about 40 us on the AVR).
+    trip_ticks_ = static_cast<uint16_t>((static_cast<uint32_t>(cfg.current_trip_ms) * 1000u) /
+                                        (cfg.tick_us ? cfg.tick_us : 1));
+    timeout_us_ = static_cast<uint32_t>(cfg.host_timeout_ms) * 1000u;
     state_ = proto::kStateSafe;
     faults_ = static_cast<uint16_t>(proto::kFaultPowerOn |
                                     (watchdog_restart ? proto::kFaultWatchdog : 0));
@@ -205,10 +215,9 @@ class BoardCore {
     if (in.estop_open) latch(proto::kFaultEstopInput);
     // Host silence: zero at the first tick from which the next would be past the timeout.
     const uint32_t silence = static_cast<uint32_t>(now - last_cmd_us_);
-    if (streaming_ && silence + cfg_.tick_us > static_cast<uint32_t>(cfg_.host_timeout_ms) * 1000u)
+    if (streaming_ && silence + cfg_.tick_us > timeout_us_)
       latch(proto::kFaultHostTimeout);
-    const uint16_t trip_ticks =
-        static_cast<uint16_t>((static_cast<uint32_t>(cfg_.current_trip_ms) * 1000u) / cfg_.tick_us);
+    const uint16_t trip_ticks = trip_ticks_;
     for (uint8_t i = 0; i < kChannels; ++i) {
       const int16_t c = in.current_ma[i];
       const uint16_t a = static_cast<uint16_t>(c < 0 ? -static_cast<int32_t>(c) : c);
@@ -243,10 +252,11 @@ class BoardCore {
 
   // Transmit ring: the hardware layer takes bytes (interrupt context on the AVR).
   bool txEmpty() const { return tx_head_ == tx_tail_; }
-  bool txPop(uint8_t& b) {
-    if (tx_head_ == tx_tail_) return false;
-    b = tx_[tx_tail_];
-    tx_tail_ = static_cast<uint8_t>(tx_tail_ + 1);
+  CUBE2_ALWAYS_INLINE bool txPop(uint8_t& b) {
+    const uint8_t tail = tx_tail_;
+    if (tx_head_ == tail) return false;
+    b = tx_[tail];
+    tx_tail_ = static_cast<uint8_t>(tail + 1);
     return true;
   }
 
@@ -259,10 +269,12 @@ class BoardCore {
   const BoardConfig& config() const { return cfg_; }
 
  private:
+  /// round(|duty| pwm_top / 32768) with the duty's sign: within a count of duty pwm_top / 32767,
+  /// and no division (a 32-bit one costs about 40 us on the AVR, six of them per command).
   int16_t level(int16_t duty) const {
-    const int32_t p = static_cast<int32_t>(duty) * cfg_.pwm_top;
-    const int32_t h = proto::kDutyFull / 2;
-    return static_cast<int16_t>((p >= 0 ? p + h : p - h) / proto::kDutyFull);
+    const uint32_t a = static_cast<uint32_t>(duty < 0 ? -static_cast<int32_t>(duty) : duty);
+    const int16_t m = static_cast<int16_t>((a * cfg_.pwm_top + 16384u) >> 15);
+    return duty < 0 ? static_cast<int16_t>(-m) : m;
   }
   void setLevel(uint8_t i, int16_t v) {
     if (pwm_[i] != v) pwm_changed_ = true;
@@ -299,20 +311,57 @@ class BoardCore {
     zeroOutputs();  // a reset never starts the drives: an enabled command must follow
     state_ = (faults_ & proto::kInhibitingFaults) ? proto::kStateSafe : proto::kStateReady;
   }
+  /// Encodes the frame straight into the transmit ring in one pass (CRC and COBS as the bytes
+  /// go: no intermediate copies, which cost a third of a tick on the AVR); the same bytes as
+  /// proto::encodeFrame (tests compare them).
   void send(uint8_t type, const uint8_t* body, uint8_t n) {
-    uint8_t wire[proto::kMaxWire];
-    const size_t k = proto::encodeFrame(type, tx_seq_, body, n, wire);
-    const uint8_t used = static_cast<uint8_t>(tx_head_ - tx_tail_);
-    if (k == 0 || k > static_cast<size_t>(255u - used)) {
+    if (n > proto::kMaxBody) return;
+    uint8_t head = tx_head_;
+    const uint8_t room = static_cast<uint8_t>(255u - static_cast<uint8_t>(head - tx_tail_));
+    // COBS of 6 + n bytes (< 254: one code byte per zero at most) plus the delimiter.
+    if (static_cast<uint16_t>(proto::kHeader + n + proto::kCrcBytes + 2) > room) {
       ++tx_dropped_;  // no room: the whole frame is dropped, never a part
       return;
     }
-    ++tx_seq_;
-    for (size_t i = 0; i < k; ++i) {
-      tx_[tx_head_] = wire[i];
-      tx_head_ = static_cast<uint8_t>(tx_head_ + 1);
+    Cobs c(tx_, head);
+    const uint8_t hdr[proto::kHeader] = {proto::kProtocolVersion, type, tx_seq_, n};
+    uint16_t crc = 0xFFFF;
+    for (uint8_t i = 0; i < proto::kHeader; ++i) {
+      crc = proto::crc16Update(crc, hdr[i]);
+      c.put(hdr[i]);
     }
+    for (uint8_t i = 0; i < n; ++i) {
+      crc = proto::crc16Update(crc, body[i]);
+      c.put(body[i]);
+    }
+    c.put(static_cast<uint8_t>(crc >> 8));
+    c.put(static_cast<uint8_t>(crc));
+    head = c.end();
+    tx_[head++] = 0;
+    ++tx_seq_;
+    tx_head_ = head;  // published whole: the transmitter never sees a part of the frame
   }
+  /// COBS into the ring, the code byte's slot reserved and filled when its block ends (frames
+  /// are shorter than a 254-byte block).
+  struct Cobs {
+    uint8_t* ring;
+    uint8_t head, code_at, code;
+    Cobs(uint8_t* r, uint8_t h) : ring(r), head(static_cast<uint8_t>(h + 1)), code_at(h), code(1) {}
+    void put(uint8_t b) {
+      if (b == 0) {
+        ring[code_at] = code;
+        code_at = head++;
+        code = 1;
+      } else {
+        ring[head++] = b;
+        ++code;
+      }
+    }
+    uint8_t end() {
+      ring[code_at] = code;
+      return head;
+    }
+  };
   void sendHelloAck() {
     proto::HelloAck h;
     h.protocol = proto::kProtocolVersion;
@@ -358,7 +407,8 @@ class BoardCore {
   uint16_t faults_;
   uint8_t overcurrent_;
   bool streaming_, ticked_, pwm_changed_;
-  uint32_t last_cmd_us_, last_tick_us_, next_heartbeat_us_;
+  uint32_t last_cmd_us_, last_tick_us_, next_heartbeat_us_, timeout_us_;
+  uint16_t trip_ticks_;
   uint8_t ack_seq_, tx_seq_;
   proto::Receiver rx_;
   TickInputs last_;
@@ -375,8 +425,8 @@ class BoardCore {
 template <class Hardware>
 inline void pollBoard(BoardCore& core, Hardware& hw) {
   uint8_t b;
-  while (hw.uartRead(b)) core.receive(b, hw.micros());
   const uint32_t now = hw.micros();
+  while (hw.uartRead(b)) core.receive(b, now);
   if (core.tickDue(now)) {
     TickInputs in;
     hw.sample(in);

@@ -1,7 +1,7 @@
 // CUBE^2 board firmware, the ATmega2560 hardware layer (Arduino Mega 2560, 16 MHz) around the
 // portable core (../board_core.hpp). Pins and build: docs/drives.md "Serial board (CUBE²)".
 //
-//   PWM, 20 kHz phase-correct (timers 1, 3, 4, 5; TOP = ICRn = 400), two per L298N channel
+//   PWM, 20 kHz fast PWM (timers 1, 3, 4, 5; TOP = ICRn = 799), two per L298N channel
 //   (IN1 winds in, IN2 pays out; the other input held low: slow decay, duty 0 shorts the motor):
 //     ch0 IN1 OC1A PB5 D11   IN2 OC1B PB6 D12      ch3 IN1 OC4A PH3 D6    IN2 OC4B PH4 D7
 //     ch1 IN1 OC1C PB7 D13   IN2 OC3A PE3 D5       ch4 IN1 OC4C PH5 D8    IN2 OC5A PL3 D46
@@ -16,7 +16,6 @@
 //   Status LED: PA7 (D29). UART0 (D0/D1, the USB bridge): 1,000,000 baud, 8N1.
 #include <avr/interrupt.h>
 #include <avr/io.h>
-#include <avr/sleep.h>
 #include <avr/wdt.h>
 
 #include "board_core.hpp"
@@ -30,6 +29,7 @@ cube2::Encoders encoders;
 volatile uint32_t ms_ticks = 0;
 ISR(TIMER0_COMPA_vect) { ++ms_ticks; }
 
+uint32_t last_micros = 0;  // main loop only
 uint32_t micros() {
   const uint8_t sreg = SREG;
   cli();
@@ -37,17 +37,22 @@ uint32_t micros() {
   uint8_t t = TCNT0;
   if ((TIFR0 & _BV(OCF0A)) && t < 249) ++m;  // the compare happened, its interrupt pending
   SREG = sreg;
-  return m * 1000u + static_cast<uint32_t>(t) * 4u;
+  uint32_t us = m * 1000u + static_cast<uint32_t>(t) * 4u;
+  // Never backwards (a counter read just past its wrap before the flag shows, as simavr can
+  // present it): the tick schedule and the host-silence clock depend on it.
+  if (static_cast<int32_t>(us - last_micros) < 0) us = last_micros;
+  last_micros = us;
+  return us;
 }
 
 // UART0 receive ring.
-const uint8_t kRxSize = 128;
+const uint8_t kRxSize = 128;  // a power of two
 volatile uint8_t rx_buf[kRxSize];
 volatile uint8_t rx_head = 0, rx_tail = 0;
 volatile bool rx_overflow = false;
 ISR(USART0_RX_vect) {
   const uint8_t b = UDR0;
-  const uint8_t next = static_cast<uint8_t>((rx_head + 1) % kRxSize);
+  const uint8_t next = static_cast<uint8_t>((rx_head + 1) & (kRxSize - 1));
   if (next == rx_tail) {
     rx_overflow = true;
     return;
@@ -55,7 +60,9 @@ ISR(USART0_RX_vect) {
   rx_buf[rx_head] = b;
   rx_head = next;
 }
-// UART0 transmitter: straight from the core's ring.
+// UART0 transmitter: straight from the core's ring, a byte whenever the data register is empty
+// (double-buffered: the next byte waits while one shifts out, no gap between them); the
+// interrupt switches itself off when the ring is empty.
 ISR(USART0_UDRE_vect) {
   uint8_t b;
   if (core.txPop(b))
@@ -85,7 +92,8 @@ volatile uint16_t adc_code[cube2::kChannels];
 volatile uint8_t adc_channel = 0;
 ISR(ADC_vect) {
   adc_code[adc_channel] = ADC;
-  adc_channel = static_cast<uint8_t>((adc_channel + 1) % cube2::kChannels);
+  const uint8_t next = static_cast<uint8_t>(adc_channel + 1);  // no division in an ISR
+  adc_channel = next < cube2::kChannels ? next : 0;
   ADMUX = static_cast<uint8_t>(_BV(REFS1) | _BV(REFS0) | adc_channel);  // 2.56 V
   ADCSRA |= _BV(ADSC);
 }
@@ -100,10 +108,10 @@ struct AvrHardware {
   bool uartRead(uint8_t& b) {
     if (rx_head == rx_tail) return false;
     b = rx_buf[rx_tail];
-    rx_tail = static_cast<uint8_t>((rx_tail + 1) % kRxSize);
+    rx_tail = static_cast<uint8_t>((rx_tail + 1) & (kRxSize - 1));
     return true;
   }
-  void uartKick() { UCSR0B |= _BV(UDRIE0); }
+  void uartKick() { UCSR0B |= _BV(UDRIE0); }  // main loop only: no race on UCSR0B
   void sample(cube2::TickInputs& in) {
     in.now_us = ::micros();
     cli();
@@ -140,23 +148,24 @@ struct AvrHardware {
 
 void setupPwmTimer(volatile uint8_t& tccra, volatile uint8_t& tccrb, volatile uint16_t& icr,
                    uint16_t top) {
-  // Mode 10: phase-correct PWM, TOP = ICRn; A, B, C non-inverting; no prescaler.
+  // Mode 14: fast PWM, TOP = ICRn (f = 16 MHz / (TOP + 1) = 20 kHz); A, B, C non-inverting
+  // (OCR 0: always low, OCR TOP: always high); no prescaler.
   tccra = _BV(COM1A1) | _BV(COM1B1) | _BV(COM1C1) | _BV(WGM11);
-  tccrb = _BV(WGM13) | _BV(CS10);
+  tccrb = _BV(WGM13) | _BV(WGM12) | _BV(CS10);
   icr = top;
 }
 
 void setup(const cube2::BoardConfig& cfg) {
-  // Outputs low before the timers take the pins.
+  // The timers, every compare at 0 (outputs low), then the pins as outputs.
+  setupPwmTimer(TCCR1A, TCCR1B, ICR1, cfg.pwm_top);
+  setupPwmTimer(TCCR3A, TCCR3B, ICR3, cfg.pwm_top);
+  setupPwmTimer(TCCR4A, TCCR4B, ICR4, cfg.pwm_top);
+  setupPwmTimer(TCCR5A, TCCR5B, ICR5, cfg.pwm_top);
   for (uint8_t i = 0; i < 12; ++i) *kOcr[i] = 0;
   DDRB |= _BV(PB5) | _BV(PB6) | _BV(PB7);
   DDRE |= _BV(PE3) | _BV(PE4) | _BV(PE5);
   DDRH |= _BV(PH3) | _BV(PH4) | _BV(PH5);
   DDRL |= _BV(PL3) | _BV(PL4) | _BV(PL5);
-  setupPwmTimer(TCCR1A, TCCR1B, ICR1, cfg.pwm_top);
-  setupPwmTimer(TCCR3A, TCCR3B, ICR3, cfg.pwm_top);
-  setupPwmTimer(TCCR4A, TCCR4B, ICR4, cfg.pwm_top);
-  setupPwmTimer(TCCR5A, TCCR5B, ICR5, cfg.pwm_top);
   // Bridge enables and the LED.
   DDRA |= 0x3F | _BV(PA7);
   PORTA |= 0x3F;
@@ -211,17 +220,8 @@ int main() {
   sei();
   core.boot(cfg, micros(), (mcusr_at_reset & _BV(WDRF)) != 0);
   wdt_enable(WDTO_60MS);
-  set_sleep_mode(SLEEP_MODE_IDLE);
-  for (;;) {
-    cube2::pollBoard(core, hw);
-    // Idle until the next interrupt (a byte, the millisecond clock) when nothing is waiting.
-    cli();
-    if (rx_head == rx_tail && !core.tickDue(micros())) {
-      sleep_enable();
-      sei();
-      sleep_cpu();
-      sleep_disable();
-    }
-    sei();
-  }
+  // A busy loop: the tick is taken within a pass of it (a few microseconds) of being due. (Idle
+  // sleep between interrupts would wake on the millisecond clock just before the tick is due and
+  // take it only at the next interrupt.)
+  for (;;) cube2::pollBoard(core, hw);
 }
