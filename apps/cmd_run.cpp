@@ -628,11 +628,16 @@ int cmdRun(const RunArgs& a) {
   auto serialSummary = [&]() -> json {
     if (!serial) return nullptr;
     const SerialLinkStats& l = serial->stats();
-    return {{"port", serial->path()},       {"link", toString(serial->linkState())},
-            {"frames", l.frames},           {"statuses", l.statuses},
-            {"errors", l.errors},           {"bad_crc", l.bad_crc},
-            {"lost", l.lost},               {"resyncs", l.resyncs},
-            {"links_lost", l.links_lost},   {"reconnects", l.reconnects},
+    return {{"port", serial->path()},
+            {"link", toString(serial->linkState())},
+            {"frames", l.frames},
+            {"statuses", l.statuses},
+            {"errors", l.errors},
+            {"bad_crc", l.bad_crc},
+            {"lost", l.lost},
+            {"resyncs", l.resyncs},
+            {"links_lost", l.links_lost},
+            {"reconnects", l.reconnects},
             {"board_rx_errors", l.board_rx_errors}};
   };
   // A run that ends in emergency did not end well, even where the stop was the expected answer

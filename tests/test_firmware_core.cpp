@@ -143,13 +143,14 @@ TEST(FirmwareCore, StateMachineEveryTransition) {
   };
   const std::uint8_t S = proto::kStateSafe, R = proto::kStateReady, U = proto::kStateRunning;
   const std::vector<Row> table = {
-      {"safe", Enable, S},   {"safe", Disable, S},   {"safe", Reset, R},     {"safe", Estop, S},
-      {"safe", EstopFlag, S}, {"safe", InputOpen, S}, {"safe", Silence, S},  {"safe", Overcurrent, S},
-      {"ready", Enable, U},  {"ready", Disable, R},  {"ready", Reset, R},    {"ready", Estop, S},
-      {"ready", EstopFlag, S}, {"ready", InputOpen, S}, {"ready", Silence, S}, {"ready", Overcurrent, S},
-      {"running", Enable, U}, {"running", Disable, R}, {"running", Reset, R}, {"running", Estop, S},
-      {"running", EstopFlag, S}, {"running", InputOpen, S}, {"running", Silence, S},
-      {"running", Overcurrent, S}};
+      {"safe", Enable, S},       {"safe", Disable, S},     {"safe", Reset, R},
+      {"safe", Estop, S},        {"safe", EstopFlag, S},   {"safe", InputOpen, S},
+      {"safe", Silence, S},      {"safe", Overcurrent, S}, {"ready", Enable, U},
+      {"ready", Disable, R},     {"ready", Reset, R},      {"ready", Estop, S},
+      {"ready", EstopFlag, S},   {"ready", InputOpen, S},  {"ready", Silence, S},
+      {"ready", Overcurrent, S}, {"running", Enable, U},   {"running", Disable, R},
+      {"running", Reset, R},     {"running", Estop, S},    {"running", EstopFlag, S},
+      {"running", InputOpen, S}, {"running", Silence, S},  {"running", Overcurrent, S}};
   for (const Row& r : table) {
     Bench b;
     b.hello();
@@ -158,14 +159,34 @@ TEST(FirmwareCore, StateMachineEveryTransition) {
     if (from == "running") b.command(true, 10000);
     b.wait(1000);
     switch (r.ev) {
-      case Enable: b.command(true, 10000); break;
-      case Disable: b.command(false); break;
-      case Reset: b.reset(); break;
-      case Estop: b.host(proto::kEstop); break;
-      case EstopFlag: b.command(true, 10000, proto::kCmdEstop); break;
-      case InputOpen: b.hw.setEstopOpen(true); b.command(true, 10000); b.wait(1000); break;
-      case Silence: b.wait(60000); break;
-      case Overcurrent: b.hw.setCurrent(2, 4500); b.command(true, 10000); b.wait(1000); break;
+      case Enable:
+        b.command(true, 10000);
+        break;
+      case Disable:
+        b.command(false);
+        break;
+      case Reset:
+        b.reset();
+        break;
+      case Estop:
+        b.host(proto::kEstop);
+        break;
+      case EstopFlag:
+        b.command(true, 10000, proto::kCmdEstop);
+        break;
+      case InputOpen:
+        b.hw.setEstopOpen(true);
+        b.command(true, 10000);
+        b.wait(1000);
+        break;
+      case Silence:
+        b.wait(60000);
+        break;
+      case Overcurrent:
+        b.hw.setCurrent(2, 4500);
+        b.command(true, 10000);
+        b.wait(1000);
+        break;
     }
     EXPECT_EQ(b.core.state(), r.to) << r.from << " event " << r.ev;
     const bool driving = b.core.state() == U;
@@ -311,7 +332,8 @@ TEST(FirmwareCore, CountsGeneratedQuadratureSequences) {
   EXPECT_EQ(Encoders::step(3, 1), -1);
   EXPECT_EQ(Encoders::step(2, 3), -1);
   EXPECT_EQ(Encoders::step(0, 2), -1);
-  for (int s = 0; s < 4; ++s) EXPECT_EQ(Encoders::step(static_cast<std::uint8_t>(s), static_cast<std::uint8_t>(s)), 0);
+  for (int s = 0; s < 4; ++s)
+    EXPECT_EQ(Encoders::step(static_cast<std::uint8_t>(s), static_cast<std::uint8_t>(s)), 0);
   // A glitch (both lines at once) is flagged and does not count; the drives stay on.
   b.reset();
   b.command(true, 5000);
@@ -334,9 +356,9 @@ TEST(FirmwareCore, DutiesToPwmLevels) {
     int level;
   };
   // level = round(duty * 799 / 32767), halves away from zero.
-  for (const Case c : {Case{32767, 799}, Case{-32767, -799}, Case{16384, 400}, Case{0, 0},
-                       Case{20, 0}, Case{21, 1}, Case{-21, -1}, Case{8192, 200},
-                       Case{-24576, -599}}) {
+  for (const Case c :
+       {Case{32767, 799}, Case{-32767, -799}, Case{16384, 400}, Case{0, 0}, Case{20, 0},
+        Case{21, 1}, Case{-21, -1}, Case{8192, 200}, Case{-24576, -599}}) {
     Bench b;
     b.run(c.duty);
     EXPECT_EQ(b.level(), c.level) << c.duty;
@@ -368,6 +390,41 @@ TEST(FirmwareCore, GarbageFromTheHostIsCountedAndSkipped) {
   EXPECT_EQ(b.level(), 488);
   EXPECT_EQ(b.last().rx_errors, 2);
   EXPECT_EQ(b.core.state(), proto::kStateRunning);
+}
+
+TEST(FirmwareCore, FramesEncodedIntoTheRingAreTheCodecsBytes) {
+  // The core writes frames straight into its ring (one pass); the bytes are encodeFrame's.
+  Bench b;
+  std::vector<std::uint8_t> sent;
+  b.core.boot(defaultBoardConfig(), 0, false);
+  TickInputs in{};
+  in.now_us = 100000;
+  for (int i = 0; i < 6; ++i)
+    in.counts[i] = (i - 2) * 70000, in.current_ma[i] = static_cast<std::int16_t>(-300 * i);
+  b.core.tick(in);  // a heartbeat, seq 0
+  std::uint8_t x;
+  while (b.core.txPop(x)) sent.push_back(x);
+  proto::Heartbeat h{100000, proto::kStateSafe, proto::kFaultPowerOn};
+  std::uint8_t body[proto::kMaxBody], w[proto::kMaxWire];
+  size_t k = proto::encodeFrame(proto::kHeartbeat, 0, body, proto::packHeartbeat(h, body), w);
+  EXPECT_EQ(sent, Bytes(w, w + k));
+  // Hello: the hello answer (seq 1) and the status of that sample (seq 2).
+  const size_t hk = proto::encodeFrame(proto::kHello, 0, nullptr, 0, w);
+  for (size_t i = 0; i < hk; ++i) b.core.receive(w[i], 100000);
+  sent.clear();
+  while (b.core.txPop(x)) sent.push_back(x);
+  proto::HelloAck a{1, kFirmwareMajor, kFirmwareMinor, 6, 799, 1000, 50, 2000};
+  Bytes want;
+  k = proto::encodeFrame(proto::kHelloAck, 1, body, proto::packHelloAck(a, body), w);
+  want.insert(want.end(), w, w + k);
+  proto::Status s{};
+  s.time_us = 100000;
+  s.state = proto::kStateSafe;
+  s.faults = proto::kFaultPowerOn;
+  for (int i = 0; i < 6; ++i) s.counts[i] = in.counts[i], s.current_ma[i] = in.current_ma[i];
+  k = proto::encodeFrame(proto::kStatus, 2, body, proto::packStatus(s, body), w);
+  want.insert(want.end(), w, w + k);
+  EXPECT_EQ(sent, want);
 }
 
 TEST(FirmwareCore, FullTransmitBufferDropsWholeFrames) {

@@ -39,8 +39,7 @@ TEST(SerialTherapy, Cube2SessionEndsAsOverSimWithinTenPercent) {
   std::printf("[ sim    ] tracking rms %.3f mm, max %.3f mm over %ld samples\n", 1e3 * sim.rms(),
               1e3 * sim.worst, sim.samples);
   std::printf("[ serial ] tracking rms %.3f mm, max %.3f mm over %ld samples; %lu frames\n",
-              1e3 * ser.rms(), 1e3 * ser.worst, ser.samples,
-              static_cast<unsigned long>(l.frames));
+              1e3 * ser.rms(), 1e3 * ser.worst, ser.samples, static_cast<unsigned long>(l.frames));
 }
 
 /// One row of the fault table: inject during an exercise, how soon it is seen, the restore.
@@ -86,8 +85,7 @@ void faultRow(const FaultCase& fc) {
   rig.send(DeviceEvent::Reset);
   rig.run(5);
   rig.send(DeviceEvent::Start);
-  EXPECT_TRUE(rig.until(DeviceState::WaitingForCommands, 40))
-      << toString(rig.runtime->state());
+  EXPECT_TRUE(rig.until(DeviceState::WaitingForCommands, 40)) << toString(rig.runtime->state());
   const size_t before = rig.faults().size();
   EXPECT_TRUE(rig.exercise("cube2_elbow_flexion"));
   EXPECT_EQ(rig.faults().size(), before);
@@ -97,12 +95,13 @@ void faultRow(const FaultCase& fc) {
   EXPECT_LE(rig.board->maxDuty(), 1.0);
   EXPECT_EQ(rig.board->maxDutyWhileStopped(), 0.0);
   const SerialLinkStats& l = rig.serial->stats();
-  std::printf("[ %-22s] link: %lu frames, %lu dropped, %lu lost, %lu resyncs, %lu links lost, "
-              "%lu reconnects; board dropped %ld\n",
-              fc.name, static_cast<unsigned long>(l.frames), static_cast<unsigned long>(l.errors),
-              static_cast<unsigned long>(l.lost), static_cast<unsigned long>(l.resyncs),
-              static_cast<unsigned long>(l.links_lost), static_cast<unsigned long>(l.reconnects),
-              rig.board->rxErrors());
+  std::printf(
+      "[ %-22s] link: %lu frames, %lu dropped, %lu lost, %lu resyncs, %lu links lost, "
+      "%lu reconnects; board dropped %ld\n",
+      fc.name, static_cast<unsigned long>(l.frames), static_cast<unsigned long>(l.errors),
+      static_cast<unsigned long>(l.lost), static_cast<unsigned long>(l.resyncs),
+      static_cast<unsigned long>(l.links_lost), static_cast<unsigned long>(l.reconnects),
+      rig.board->rxErrors());
 }
 
 TEST(SerialFaults, GarbledStreamToTheHost) {

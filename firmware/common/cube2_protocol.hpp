@@ -29,8 +29,8 @@ namespace cube2 {
 namespace proto {
 
 const uint8_t kProtocolVersion = 1;
-const uint8_t kChannels = 6;       ///< PWM channels and encoders of the board.
-const uint8_t kHeader = 4;         ///< version, type, seq, n.
+const uint8_t kChannels = 6;  ///< PWM channels and encoders of the board.
+const uint8_t kHeader = 4;    ///< version, type, seq, n.
 const uint8_t kCrcBytes = 2;
 const uint8_t kMaxBody = 64;
 const uint8_t kMaxFrame = kHeader + kMaxBody + kCrcBytes;  ///< 70 bytes before COBS.
@@ -52,21 +52,21 @@ enum MessageType {
 const uint8_t kCmdEnable = 0x01;  ///< Drive the duties; without it every output is zero.
 const uint8_t kCmdEstop = 0x02;   ///< Latch an emergency stop (as kEstop).
 // Reset flags.
-const uint8_t kResetFaults = 0x01;      ///< Clear the latched faults whose cause is gone.
-const uint8_t kResetCounts = 0x02;      ///< Zero the encoder counts.
+const uint8_t kResetFaults = 0x01;  ///< Clear the latched faults whose cause is gone.
+const uint8_t kResetCounts = 0x02;  ///< Zero the encoder counts.
 // Board states.
 const uint8_t kStateSafe = 1;     ///< A latched fault: outputs zero until a reset.
 const uint8_t kStateReady = 2;    ///< No fault, not enabled: outputs zero.
 const uint8_t kStateRunning = 3;  ///< Enabled: the commanded duties are driven.
 // Fault bits (latched until a reset whose condition holds).
-const uint16_t kFaultPowerOn = 0x0001;      ///< The board (re)started.
-const uint16_t kFaultHostTimeout = 0x0002;  ///< No command from the host for host_timeout_ms.
-const uint16_t kFaultEstopInput = 0x0004;   ///< The emergency-stop circuit opened.
-const uint16_t kFaultEstopCommand = 0x0008; ///< The host asked for an emergency stop.
-const uint16_t kFaultOvercurrent = 0x0010;  ///< A channel over the current limit (mask in status).
-const uint16_t kFaultWatchdog = 0x0020;     ///< The last restart was the watchdog's.
-const uint16_t kFaultEncoder = 0x0040;      ///< An impossible quadrature step (info: drives on).
-const uint16_t kFaultRxOverflow = 0x0080;   ///< The board's receive buffer overflowed (info).
+const uint16_t kFaultPowerOn = 0x0001;       ///< The board (re)started.
+const uint16_t kFaultHostTimeout = 0x0002;   ///< No command from the host for host_timeout_ms.
+const uint16_t kFaultEstopInput = 0x0004;    ///< The emergency-stop circuit opened.
+const uint16_t kFaultEstopCommand = 0x0008;  ///< The host asked for an emergency stop.
+const uint16_t kFaultOvercurrent = 0x0010;   ///< A channel over the current limit (mask in status).
+const uint16_t kFaultWatchdog = 0x0020;      ///< The last restart was the watchdog's.
+const uint16_t kFaultEncoder = 0x0040;       ///< An impossible quadrature step (info: drives on).
+const uint16_t kFaultRxOverflow = 0x0080;    ///< The board's receive buffer overflowed (info).
 /// Faults that hold the outputs at zero (the others are information).
 const uint16_t kInhibitingFaults = kFaultPowerOn | kFaultHostTimeout | kFaultEstopInput |
                                    kFaultEstopCommand | kFaultOvercurrent | kFaultWatchdog;
@@ -75,11 +75,11 @@ const uint8_t kInputEstopOpen = 0x01;  ///< Bit 0: the emergency-stop circuit is
 /// Bits 1..6: limit input 1..6 tripped (input k at bit k).
 
 // Body sizes.
-const uint8_t kCommandBody = 1 + 2 * kChannels;                         // 13
+const uint8_t kCommandBody = 1 + 2 * kChannels;  // 13
 const uint8_t kResetBody = 1;
 const uint8_t kHelloAckBody = 12;
 const uint8_t kStatusBody = 4 + 1 + 1 + 2 + 1 + 1 + 1 + 4 * kChannels + 2 * kChannels;  // 47
-const uint8_t kHeartbeatBody = 4 + 1 + 2;                               // 7
+const uint8_t kHeartbeatBody = 4 + 1 + 2;                                               // 7
 
 /// Full scale of a duty: +-32767 is +-100 % (Q15); -32768 is read as -32767.
 const int16_t kDutyFull = 32767;
@@ -95,7 +95,9 @@ const int16_t kDutyFull = 32767;
 #include <util/crc16.h>
 namespace cube2 {
 namespace proto {
-inline uint16_t crc16Update(uint16_t crc, uint8_t b) { return _crc_xmodem_update(crc, b); }
+inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
+  return _crc_xmodem_update(crc, b);
+}
 #else
 inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
   crc = static_cast<uint16_t>((crc >> 8) | (crc << 8));
@@ -174,8 +176,7 @@ inline uint32_t get32(const uint8_t* p) {
 
 /// Builds the wire bytes of one frame (COBS and the delimiter) into out (kMaxWire bytes);
 /// returns their number, 0 when the body is too long.
-inline size_t encodeFrame(uint8_t type, uint8_t seq, const uint8_t* body, uint8_t n,
-                          uint8_t* out) {
+inline size_t encodeFrame(uint8_t type, uint8_t seq, const uint8_t* body, uint8_t n, uint8_t* out) {
   if (n > kMaxBody) return 0;
   uint8_t f[kMaxFrame];
   f[0] = kProtocolVersion;
@@ -205,13 +206,13 @@ struct HelloAck {
   uint16_t current_limit_ma;
 };
 struct Status {
-  uint32_t time_us;  ///< Board clock at the sample (wraps after 71.6 min).
-  uint8_t ack_seq;   ///< seq of the last host frame the board acted on.
-  uint8_t state;     ///< kStateSafe, kStateReady, kStateRunning.
-  uint16_t faults;   ///< Latched fault bits.
-  uint8_t inputs;    ///< kInputEstopOpen, limit inputs at bits 1..6.
-  uint8_t overcurrent;  ///< Channels that tripped the current limit (bit i: channel i).
-  uint8_t rx_errors;    ///< Frames the board dropped (mod 256).
+  uint32_t time_us;               ///< Board clock at the sample (wraps after 71.6 min).
+  uint8_t ack_seq;                ///< seq of the last host frame the board acted on.
+  uint8_t state;                  ///< kStateSafe, kStateReady, kStateRunning.
+  uint16_t faults;                ///< Latched fault bits.
+  uint8_t inputs;                 ///< kInputEstopOpen, limit inputs at bits 1..6.
+  uint8_t overcurrent;            ///< Channels that tripped the current limit (bit i: channel i).
+  uint8_t rx_errors;              ///< Frames the board dropped (mod 256).
   int32_t counts[kChannels];      ///< Encoder counts (x4 quadrature).
   int16_t current_ma[kChannels];  ///< Armature currents (mA), positive winding in.
 };
@@ -303,31 +304,29 @@ inline bool unpackHeartbeat(const uint8_t* b, uint8_t n, Heartbeat& h) {
 // ---------------------------------------------------------------------------------------------
 /// What the receiver made of a byte.
 enum RxResult {
-  kRxNone = 0,      ///< Byte taken, no frame complete (or an empty frame skipped).
-  kRxFrame,         ///< A valid frame: frame() and body().
-  kRxOverflow,      ///< More than kMaxWire bytes without a delimiter: dropped until the next.
-  kRxBadCobs,       ///< Not COBS.
-  kRxShort,         ///< Shorter than a header and a CRC.
-  kRxBadLength,     ///< The length byte disagrees with the frame's size (truncated, merged).
-  kRxBadCrc,        ///< CRC mismatch.
-  kRxWrongVersion   ///< Valid CRC, another protocol version: version() and type() tell which.
+  kRxNone = 0,     ///< Byte taken, no frame complete (or an empty frame skipped).
+  kRxFrame,        ///< A valid frame: frame() and body().
+  kRxOverflow,     ///< More than kMaxWire bytes without a delimiter: dropped until the next.
+  kRxBadCobs,      ///< Not COBS.
+  kRxShort,        ///< Shorter than a header and a CRC.
+  kRxBadLength,    ///< The length byte disagrees with the frame's size (truncated, merged).
+  kRxBadCrc,       ///< CRC mismatch.
+  kRxWrongVersion  ///< Valid CRC, another protocol version: version() and type() tell which.
 };
 
 /// Counters of a receiver.
 struct RxCounters {
-  uint32_t frames;     ///< Valid frames.
-  uint32_t errors;     ///< Frames dropped (any reason below).
+  uint32_t frames;  ///< Valid frames.
+  uint32_t errors;  ///< Frames dropped (any reason below).
   uint32_t overflow, bad_cobs, short_frames, bad_length, bad_crc, wrong_version;
-  uint32_t lost;       ///< Frames missing by their sequence numbers (gaps).
-  uint32_t bytes;      ///< Bytes taken.
+  uint32_t lost;   ///< Frames missing by their sequence numbers (gaps).
+  uint32_t bytes;  ///< Bytes taken.
 };
 
 /// Collects bytes into frames; fixed storage, no heap.
 class Receiver {
  public:
-  Receiver() : n_(0), len_(0), overflow_(false), have_seq_(false), last_seq_(0) {
-    clearCounters();
-  }
+  Receiver() : n_(0), len_(0), overflow_(false), have_seq_(false), last_seq_(0) { clearCounters(); }
   void clearCounters() {
     RxCounters z = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     c_ = z;

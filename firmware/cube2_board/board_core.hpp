@@ -54,8 +54,8 @@ struct TickInputs {
   int32_t counts[kChannels];
   uint8_t encoder_errors;  ///< Channels that saw an impossible step since the last tick.
   int16_t current_ma[kChannels];
-  bool estop_open;  ///< The emergency-stop circuit is open (a button pressed, a wire cut).
-  uint8_t limits;   ///< Limit inputs 1..6 at bits 0..5.
+  bool estop_open;   ///< The emergency-stop circuit is open (a button pressed, a wire cut).
+  uint8_t limits;    ///< Limit inputs 1..6 at bits 0..5.
   bool rx_overflow;  ///< The receive buffer overflowed since the last tick (bytes lost).
 };
 
@@ -215,8 +215,7 @@ class BoardCore {
     if (in.estop_open) latch(proto::kFaultEstopInput);
     // Host silence: zero at the first tick from which the next would be past the timeout.
     const uint32_t silence = static_cast<uint32_t>(now - last_cmd_us_);
-    if (streaming_ && silence + cfg_.tick_us > timeout_us_)
-      latch(proto::kFaultHostTimeout);
+    if (streaming_ && silence + cfg_.tick_us > timeout_us_) latch(proto::kFaultHostTimeout);
     const uint16_t trip_ticks = trip_ticks_;
     for (uint8_t i = 0; i < kChannels; ++i) {
       const int16_t c = in.current_ma[i];

@@ -60,18 +60,41 @@ double monotonic() {
 
 bool baudConstant(int baud, speed_t& s) {
   switch (baud) {
-    case 9600: s = B9600; return true;
-    case 19200: s = B19200; return true;
-    case 38400: s = B38400; return true;
-    case 57600: s = B57600; return true;
-    case 115200: s = B115200; return true;
-    case 230400: s = B230400; return true;
-    case 460800: s = B460800; return true;
-    case 500000: s = B500000; return true;
-    case 921600: s = B921600; return true;
-    case 1000000: s = B1000000; return true;
-    case 2000000: s = B2000000; return true;
-    default: return false;
+    case 9600:
+      s = B9600;
+      return true;
+    case 19200:
+      s = B19200;
+      return true;
+    case 38400:
+      s = B38400;
+      return true;
+    case 57600:
+      s = B57600;
+      return true;
+    case 115200:
+      s = B115200;
+      return true;
+    case 230400:
+      s = B230400;
+      return true;
+    case 460800:
+      s = B460800;
+      return true;
+    case 500000:
+      s = B500000;
+      return true;
+    case 921600:
+      s = B921600;
+      return true;
+    case 1000000:
+      s = B1000000;
+      return true;
+    case 2000000:
+      s = B2000000;
+      return true;
+    default:
+      return false;
   }
 }
 
@@ -87,7 +110,7 @@ struct SerialBackend::Impl {
   SerialBoardInfo info;
   SerialBoardStatus board;
   proto::Receiver rx;
-  proto::RxCounters base{};  // the counters of earlier connections
+  proto::RxCounters base{};                 // the counters of earlier connections
   std::uint64_t conn_in = 0, conn_out = 0;  // bytes on this connection
   std::uint64_t out_since_step = 0;         // bytes written since the clock's last step
   bool last_bad = false;
@@ -277,8 +300,7 @@ struct SerialBackend::Impl {
       counts_valid = true;
       have_sample = false;  // no speed across the gap
     }
-    board_time +=
-        1e-6 * static_cast<double>(static_cast<std::uint32_t>(s.time_us - last_board_us));
+    board_time += 1e-6 * static_cast<double>(static_cast<std::uint32_t>(s.time_us - last_board_us));
     last_board_us = s.time_us;
     for (int i = 0; i < proto::kChannels; ++i) {
       count[i] += static_cast<std::int32_t>(static_cast<std::uint32_t>(s.counts[i]) -
@@ -376,16 +398,16 @@ struct SerialBackend::Impl {
 SerialBackend::SerialBackend(const RobotModel& model, const SerialBackendOptions& options)
     : impl_(std::make_unique<Impl>(model, options)) {
   Impl& m = *impl_;
-  if (const std::string e = options.validate(); !e.empty())
-    throw Error("serial backend: " + e);
+  if (const std::string e = options.validate(); !e.empty()) throw Error("serial backend: " + e);
   m.n = model.numCables();
   if (m.n > proto::kChannels)
     throw Error(fmt::format("serial backend: robot {} has {} motors; the board drives at most {}",
                             model.name(), m.n, proto::kChannels));
   if (model.numBlocks() > 0)
-    throw Error(fmt::format("serial backend: robot {} has moving blocks; the board drives DC "
-                            "motors only",
-                            model.name()));
+    throw Error(
+        fmt::format("serial backend: robot {} has moving blocks; the board drives DC "
+                    "motors only",
+                    model.name()));
   for (int i = 0; i < m.n; ++i) {
     const int cpt = model.cable(i).winch.counts_per_turn;
     if (cpt <= 0)

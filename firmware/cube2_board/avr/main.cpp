@@ -27,7 +27,9 @@ cube2::Encoders encoders;
 
 // Millisecond clock (timer 0, CTC at 1 kHz: 16 MHz / 64 / 250).
 volatile uint32_t ms_ticks = 0;
-ISR(TIMER0_COMPA_vect) { ++ms_ticks; }
+ISR(TIMER0_COMPA_vect) {
+  ++ms_ticks;
+}
 
 uint32_t last_micros = 0;  // main loop only
 uint32_t micros() {
@@ -182,7 +184,8 @@ void setup(const cube2::BoardConfig& cfg) {
   PCICR = _BV(PCIE2) | _BV(PCIE0);
   const uint8_t k = PINK, b = PINB;
   for (uint8_t i = 0; i < 4; ++i)
-    encoders.init(i, static_cast<uint8_t>((((k >> (2 * i)) & 1u) << 1) | ((k >> (2 * i + 1)) & 1u)));
+    encoders.init(i,
+                  static_cast<uint8_t>((((k >> (2 * i)) & 1u) << 1) | ((k >> (2 * i + 1)) & 1u)));
   for (uint8_t i = 0; i < 2; ++i)
     encoders.init(static_cast<uint8_t>(4 + i),
                   static_cast<uint8_t>((((b >> (2 * i)) & 1u) << 1) | ((b >> (2 * i + 1)) & 1u)));

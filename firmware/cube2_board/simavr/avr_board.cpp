@@ -25,7 +25,7 @@ namespace cube2 {
 
 namespace {
 // The firmware's PWM outputs in its order (avr/main.cpp): OCR1A, 1B, 1C, 3A, 3B, 3C, 4A, ...
-const std::uint16_t kOcrAddr[12] = {0x88, 0x8A, 0x8C, 0x98, 0x9A, 0x9C,
+const std::uint16_t kOcrAddr[12] = {0x88, 0x8A, 0x8C, 0x98,  0x9A,  0x9C,
                                     0xA8, 0xAA, 0xAC, 0x128, 0x12A, 0x12C};
 const double kCpu = 16e6;
 void noSleep(avr_t*, avr_cycle_count_t) {}  // simulated time only: never wait for the wall clock
@@ -55,8 +55,8 @@ AvrBoard::AvrBoard(const std::string& elf) {
   avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
   avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
                           onUartOutput, this);
-  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON),
-                          onXon, this);
+  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), onXon,
+                          this);
   avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
                           onXoff, this);
   char name[256] = {};
@@ -118,7 +118,8 @@ void AvrBoard::pump() {
     while (k < sizeof out && !to_host_.empty()) out[k++] = to_host_.front(), to_host_.pop_front();
     const ssize_t m = ::write(master_, out, k);
     if (m < static_cast<ssize_t>(k)) {  // the pty is full: keep the rest for later
-      for (size_t i = k; i > static_cast<size_t>(m < 0 ? 0 : m); --i) to_host_.push_front(out[i - 1]);
+      for (size_t i = k; i > static_cast<size_t>(m < 0 ? 0 : m); --i)
+        to_host_.push_front(out[i - 1]);
       break;
     }
   }
@@ -165,8 +166,8 @@ void AvrBoard::setPin(char port, int bit, bool high) {
   const int k = port - 'A';
   if (k < 0 || k >= 16 || bit < 0 || bit > 7) return;
   ext_mask_[k] = static_cast<std::uint8_t>(ext_mask_[k] | (1u << bit));
-  ext_value_[k] = static_cast<std::uint8_t>(high ? ext_value_[k] | (1u << bit)
-                                                 : ext_value_[k] & ~(1u << bit));
+  ext_value_[k] =
+      static_cast<std::uint8_t>(high ? ext_value_[k] | (1u << bit) : ext_value_[k] & ~(1u << bit));
   avr_ioport_external_t e{};
   e.name = static_cast<unsigned>(port);
   e.mask = ext_mask_[k];
@@ -182,6 +183,10 @@ bool AvrBoard::crashed() const {
 
 }  // namespace cube2
 namespace cube2 {
-int AvrBoard::cpuState() const { return avr_->state; }
-unsigned AvrBoard::pc() const { return avr_->pc; }
+int AvrBoard::cpuState() const {
+  return avr_->state;
 }
+unsigned AvrBoard::pc() const {
+  return avr_->pc;
+}
+}  // namespace cube2

@@ -37,9 +37,9 @@ class SerialBoardClock {
 
 /// Settings of a SerialBackend.
 struct SerialBackendOptions {
-  std::string path;       ///< The port: /dev/ttyACM0, a pseudo-terminal, a symbolic link to one.
-  int baud = 1000000;     ///< Line speed (the board's firmware: 1,000,000).
-  double period = 1e-3;   ///< Control period (s), the board's tick.
+  std::string path;      ///< The port: /dev/ttyACM0, a pseudo-terminal, a symbolic link to one.
+  int baud = 1000000;    ///< Line speed (the board's firmware: 1,000,000).
+  double period = 1e-3;  ///< Control period (s), the board's tick.
   /// No status for this long (counted in read() calls of one period): the link is lost (s).
   double link_timeout = 0.02;
   double handshake_timeout = 2.0;  ///< The constructor waits this long for the board (s, wall).
@@ -62,17 +62,17 @@ const char* toString(SerialLinkState s);
 /// Counters of the link, host side.
 struct SerialLinkStats {
   std::uint64_t bytes_in = 0, bytes_out = 0;
-  std::uint64_t frames = 0;         ///< Valid frames received.
-  std::uint64_t statuses = 0;       ///< Of which statuses.
-  std::uint64_t errors = 0;         ///< Frames dropped: the sum of the five below.
+  std::uint64_t frames = 0;    ///< Valid frames received.
+  std::uint64_t statuses = 0;  ///< Of which statuses.
+  std::uint64_t errors = 0;    ///< Frames dropped: the sum of the five below.
   std::uint64_t bad_cobs = 0, bad_length = 0, bad_crc = 0, wrong_version = 0, overflow = 0;
-  std::uint64_t lost = 0;           ///< Frames missing by their sequence numbers.
-  std::uint64_t resyncs = 0;        ///< Valid frames right after dropped ones: stream found again.
-  std::uint64_t tx_dropped = 0;     ///< Commands not sent whole (the port's buffer was full).
-  std::uint64_t links_lost = 0;     ///< Times the link went from up to silent or closed.
-  std::uint64_t reconnects = 0;     ///< Times it came back up.
-  std::uint64_t board_faults = 0;   ///< Cycles failed for a board fault the host did not ask for.
-  int board_rx_errors = 0;          ///< The board's own count of dropped frames (mod 256).
+  std::uint64_t lost = 0;          ///< Frames missing by their sequence numbers.
+  std::uint64_t resyncs = 0;       ///< Valid frames right after dropped ones: stream found again.
+  std::uint64_t tx_dropped = 0;    ///< Commands not sent whole (the port's buffer was full).
+  std::uint64_t links_lost = 0;    ///< Times the link went from up to silent or closed.
+  std::uint64_t reconnects = 0;    ///< Times it came back up.
+  std::uint64_t board_faults = 0;  ///< Cycles failed for a board fault the host did not ask for.
+  int board_rx_errors = 0;         ///< The board's own count of dropped frames (mod 256).
 };
 
 /// What the board said in its hello answer.
@@ -83,11 +83,11 @@ struct SerialBoardInfo {
 
 /// The board's last status, decoded.
 struct SerialBoardStatus {
-  int state = 0;               ///< 1 safe, 2 ready, 3 running (cube2_protocol.hpp).
-  std::uint16_t faults = 0;    ///< Latched fault bits.
-  std::uint8_t inputs = 0;     ///< Bit 0 e-stop open, bits 1..6 limit inputs.
+  int state = 0;             ///< 1 safe, 2 ready, 3 running (cube2_protocol.hpp).
+  std::uint16_t faults = 0;  ///< Latched fault bits.
+  std::uint8_t inputs = 0;   ///< Bit 0 e-stop open, bits 1..6 limit inputs.
   std::uint8_t overcurrent = 0;
-  double time = 0.0;           ///< Board time of the sample (s, continued across reconnections).
+  double time = 0.0;  ///< Board time of the sample (s, continued across reconnections).
 };
 
 /// The drives of a robot of at most six DC motors behind the CUBE^2 board.
