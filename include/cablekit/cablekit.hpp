@@ -23,6 +23,8 @@
 #include "cablekit/device/fault_monitor.hpp"
 #include "cablekit/device/realtime.hpp"
 #include "cablekit/device/runtime.hpp"
+#include "cablekit/device/serial_backend.hpp"
+#include "cablekit/device/serial_sim_board.hpp"
 #include "cablekit/device/simulated_person.hpp"
 #include "cablekit/device/socketcan.hpp"
 #include "cablekit/device/state_machine.hpp"
