@@ -23,6 +23,8 @@
 #include "cablekit/device/canopen_backend.hpp"
 #include "cablekit/device/realtime.hpp"
 #include "cablekit/device/runtime.hpp"
+#include "cablekit/device/serial_backend.hpp"
+#include "cablekit/device/serial_sim_board.hpp"
 #include "cablekit/device/simulated_person.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/inverse.hpp"
@@ -245,32 +247,56 @@ std::string cableName(const RobotModel& m, int i) {
   return std::to_string(i + 1);
 }
 
-/// The drives of a run (--backend): the simulated device, or CANopen drives on a virtual bus
-/// (moving the simulated device) or on a SocketCAN interface.
+/// The drives of a run (--backend): the simulated device; CANopen drives on a virtual bus (moving
+/// the simulated device) or on a SocketCAN interface; CUBE^2's serial board on a port, or the
+/// simulated board (moving the simulated device) behind a pseudo-terminal.
 struct RunDevice {
   std::unique_ptr<SimulatedBackend> sim;
   std::unique_ptr<CanopenBackend> canopen;
+  std::unique_ptr<SimulatedSerialBoard> board;
+  std::unique_ptr<SerialBackend> serial;
   DriveBackend* drives = nullptr;
   SimulatedBackend* plant = nullptr;  ///< The simulated device, nullptr on hardware.
 };
 
+/// Serial settings of a run: the control period and the DC motors' law.
+struct SerialSettings {
+  double period = 1e-3;
+  DcMotor motor;
+};
+
 RunDevice makeRunDevice(const std::string& name, const RobotModel& model,
-                        const SimulatedBackendOptions& so, const Pose& start,
-                        const CableVector& f) {
+                        const SimulatedBackendOptions& so, const Pose& start, const CableVector& f,
+                        const SerialSettings& serial) {
   RunDevice d;
-  if (name == "sim") {
+  if (name == "sim" || name == "serial:sim") {
     d.sim = std::make_unique<SimulatedBackend>(model, so, start, f);
     d.drives = d.plant = d.sim.get();
-  } else if (name.rfind("canopen:", 0) == 0 && name.size() > 8) {
+  }
+  if (name == "sim") return d;
+  if (name.rfind("canopen:", 0) == 0 && name.size() > 8) {
     CanopenBackendOptions co;
     co.transport = name.substr(8);
     co.plant = so;
     d.canopen = std::make_unique<CanopenBackend>(model, co, start, f);
     d.drives = d.canopen.get();
     d.plant = d.canopen->plant();
+  } else if (name.rfind("serial:", 0) == 0 && name.size() > 7) {
+    SerialBackendOptions o;
+    o.period = serial.period;
+    o.motor = serial.motor;
+    o.path = name.substr(7);
+    if (d.sim) {  // serial:sim
+      d.board = std::make_unique<SimulatedSerialBoard>(model, *d.sim);
+      o.path = d.board->path();
+      o.clock = d.board.get();
+    }
+    d.serial = std::make_unique<SerialBackend>(model, o);
+    d.drives = d.serial.get();
   } else {
     throw Error(fmt::format(
-        "--backend {}: unknown (sim, canopen:virtual, or canopen:IFACE for a SocketCAN interface)",
+        "--backend {}: unknown (sim, canopen:virtual, canopen:IFACE for a SocketCAN interface, "
+        "serial:PATH for CUBE^2's board on a port, serial:sim)",
         name));
   }
   return d;
@@ -309,6 +335,15 @@ bool parseBusInjection(const std::string& text, const RobotModel& model, const R
 
 int cmdRun(const RunArgs& a) {
   const RobotModel model = loadRobot(a.robot);
+  // serial:PATH is CUBE^2's board on a port: wall-clock time, no simulated device to fault.
+  const bool serialPort = a.backend.rfind("serial:", 0) == 0 && a.backend != "serial:sim";
+  if (a.backend == "serial:")
+    throw Error("--backend serial:: give the port (serial:/dev/ttyACM0) or serial:sim");
+  if (serialPort && !a.realtime)
+    throw Error(fmt::format("--backend {}: a real port runs in wall-clock time: add --realtime",
+                            a.backend));
+  if (serialPort && !a.inject.empty())
+    throw Error("--inject: faults go into the simulated device (--backend sim or serial:sim)");
   const DeviceSpec& dev = model.device();
   const double period = 1.0 / dev.control_rate;
 
@@ -357,7 +392,8 @@ int cmdRun(const RunArgs& a) {
   so.seed = a.seed;
   if (!(std::isfinite(a.encoder_offset) && a.encoder_offset >= 0))
     throw Error(fmt::format("--encoder-offset {}: must be >= 0 (turns)", a.encoder_offset));
-  RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start));
+  RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start),
+                                   {period, ro.controller.dc_motor});
   std::vector<FaultInjection> injections;
   for (const auto& t : a.inject) {
     BusFaultInjection bus;
@@ -369,8 +405,8 @@ int cmdRun(const RunArgs& a) {
     injections.push_back(parseInjection(t, model));
     if (!device.plant)
       throw Error(
-          fmt::format("--inject {}: needs a simulated device (--backend sim or "
-                      "canopen:virtual)",
+          fmt::format("--inject {}: needs a simulated device (--backend sim, "
+                      "canopen:virtual or serial:sim)",
                       t));
     device.plant->inject(injections.back());
   }
@@ -674,6 +710,23 @@ int cmdRun(const RunArgs& a) {
   } else {
     jit["mode"] = "simulated time (--realtime for wall-clock timing)";
   }
+  // The serial link's counters (null for --backend sim).
+  auto serialSummary = [&]() -> json {
+    if (!device.serial) return nullptr;
+    const SerialBackend* serial = device.serial.get();
+    const SerialLinkStats& l = serial->stats();
+    return {{"port", serial->path()},
+            {"link", toString(serial->linkState())},
+            {"frames", l.frames},
+            {"statuses", l.statuses},
+            {"errors", l.errors},
+            {"bad_crc", l.bad_crc},
+            {"lost", l.lost},
+            {"resyncs", l.resyncs},
+            {"links_lost", l.links_lost},
+            {"reconnects", l.reconnects},
+            {"board_rx_errors", l.board_rx_errors}};
+  };
   // A run that ends in emergency did not end well, even where the stop was the expected answer
   // to an injected fault ("injected_detected" says whether every injection was seen).
   const bool stopped = rt.state() == DeviceState::Emergency;
@@ -694,6 +747,7 @@ int cmdRun(const RunArgs& a) {
                  {"jitter", jit},
                  {"injected_detected", !missed},
                  {"ended_in_emergency", stopped},
+                 {"serial", serialSummary()},
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
@@ -714,6 +768,11 @@ int cmdRun(const RunArgs& a) {
       fmt::print("loop jitter: p50 {:.1f} us, p99 {:.1f} us, max {:.1f} us, {} overruns{}\n",
                  jitter.p50 * 1e6, jitter.p99 * 1e6, jitter.max * 1e6, jitter.overruns,
                  rtSetup.message.empty() ? "" : " (" + rtSetup.message + ")");
+    if (const SerialBackend* serial = device.serial.get())
+      fmt::print("serial link {} ({}): {} frames, {} dropped ({} CRC), {} lost, {} resyncs\n",
+                 serial->path(), toString(serial->linkState()), serial->stats().frames,
+                 serial->stats().errors, serial->stats().bad_crc, serial->stats().lost,
+                 serial->stats().resyncs);
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
     if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
     if (!a.out.empty()) fmt::print("wrote {}.csv\n", a.out);
@@ -731,7 +790,9 @@ void addRunCommands(CLI::App& app, int& rc) {
   c->add_option("robot", a->robot, "built-in robot name or robot .yaml file")->required();
   c->add_option("--backend", a->backend,
                 "drives: sim (the simulated device), canopen:virtual (CANopen drives on a virtual "
-                "bus moving the simulated device), canopen:IFACE (SocketCAN, e.g. can0)")
+                "bus moving the simulated device), canopen:IFACE (SocketCAN, e.g. can0), "
+                "serial:PATH (CUBE^2's serial board on a port, with --realtime), serial:sim (the "
+                "simulated board behind a pseudo-terminal)")
       ->capture_default_str();
   c->add_option("--script", a->script, "JSON-line host commands (file, or - for standard input)");
   c->add_option("--inject", a->inject,
