@@ -48,7 +48,14 @@ else()
 endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 include(GoogleTest)
-gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+if(CABLEKIT_SANITIZE)
+  # simavr 1.6's avr_terminate leaves its IRQ tables and the ELF symbol table allocated; the
+  # suppression names only that library, so a leak of ours still fails the test.
+  gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600 ENVIRONMENT
+                       "LSAN_OPTIONS=suppressions=${CMAKE_CURRENT_SOURCE_DIR}/lsan_simavr.supp")
+else()
+  gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
+endif()
 
 # The allocation test replaces global operator new, which the sanitizers also replace: it is
 # built only without them.

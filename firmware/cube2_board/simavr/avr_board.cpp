@@ -42,9 +42,16 @@ AvrBoard::AvrBoard(const std::string& elf) {
   if (elf_read_firmware(elf.c_str(), &f) != 0)
     throw std::runtime_error("simavr: cannot read the firmware " + elf);
   avr_ = avr_make_mcu_by_name("atmega2560");
-  if (!avr_) throw std::runtime_error("simavr: no atmega2560 core");
+  if (!avr_) {
+    std::free(f.flash);
+    std::free(f.eeprom);
+    throw std::runtime_error("simavr: no atmega2560 core");
+  }
   avr_init(avr_);
   avr_load_firmware(avr_, &f);
+  // The loader copied the images into the core; the buffers elf_read_firmware allocated are ours.
+  std::free(f.flash);
+  std::free(f.eeprom);
   avr_->frequency = static_cast<std::uint32_t>(kCpu);
   avr_->sleep = noSleep;
   avr_->log = 0;
