@@ -43,6 +43,9 @@ find_package(Threads REQUIRED)
 find_package(pagmo 2.18 REQUIRED)
 # tinyxml2 (Debian libtinyxml2-dev): the CASPR and WireX importers.
 find_package(tinyxml2 REQUIRED)
+# OpenCV 4.6 (Debian libopencv-dev, libopencv-contrib-dev for ArUco): the vision pose source.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
+set(CABLEKIT_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
 
 add_library(cablekit_warnings INTERFACE)
 target_compile_options(cablekit_warnings INTERFACE -Wall -Wextra -Wpedantic
@@ -104,7 +107,7 @@ install(TARGETS cablekit EXPORT cablekitTargets
         LIBRARY DESTINATION ${CMAKE_INSTALL_LIBDIR}
         INCLUDES DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
 install(DIRECTORY include/cablekit DESTINATION ${CMAKE_INSTALL_INCLUDEDIR})
-install(DIRECTORY data/robots data/exercises data/families DESTINATION ${CMAKE_INSTALL_DATADIR}/cablekit)
+install(DIRECTORY data/robots data/exercises data/families data/cameras DESTINATION ${CMAKE_INSTALL_DATADIR}/cablekit)
 install(EXPORT cablekitTargets NAMESPACE cablekit:: FILE cablekitTargets.cmake
         DESTINATION ${CMAKE_INSTALL_LIBDIR}/cmake/cablekit)
 configure_package_config_file(cmake/cablekitConfig.cmake.in

@@ -2,7 +2,8 @@
 # Installs, from Debian 12 packages only, exactly what cablekit's build and tests need.
 # Idempotent: packages already present are left alone and nothing is fetched for them.
 # clang and libclang-rt-14-dev (libFuzzer, which clang only recommends) build the fuzz targets;
-# lld links (CMakeLists.txt, CABLEKIT_LLD).
+# lld links (CMakeLists.txt, CABLEKIT_LLD). OpenCV 4.6 with its contrib modules (ArUco) is the
+# vision pipeline's (docs/vision.md).
 set -euo pipefail
 
 packages=(
@@ -10,6 +11,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev libglpk-dev
   gnuplot-nox libpagmo-dev libtinyxml2-dev
+  libopencv-dev libopencv-contrib-dev
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin
 )

@@ -6,7 +6,8 @@ add_library(cablekit::cablekit ALIAS cablekit)
 target_include_directories(cablekit PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp tinyxml2::tinyxml2 fmt::fmt $<BUILD_INTERFACE:cablekit_warnings>)
+target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp tinyxml2::tinyxml2 fmt::fmt
+                      ${CABLEKIT_OPENCV_LIBS} $<BUILD_INTERFACE:cablekit_warnings>)
 target_compile_definitions(cablekit PRIVATE
   CABLEKIT_SOURCE_DATA_DIR="${CABLEKIT_DATA_DIR}"
   CABLEKIT_INSTALL_DATA_DIR="${CABLEKIT_INSTALL_DATA_DIR}")

@@ -41,7 +41,7 @@ list(TRANSFORM CABLEKIT_LIB_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
 add_executable(cablekit_alloc_tests alloc/test_no_heap.cpp ${CABLEKIT_LIB_SOURCES})
 target_include_directories(cablekit_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include)
 target_link_libraries(cablekit_alloc_tests PRIVATE Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2 fmt::fmt GTest::gtest GTest::gtest_main
-                      cablekit_warnings)
+                      ${CABLEKIT_OPENCV_LIBS} cablekit_warnings)
 target_compile_definitions(cablekit_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   CABLEKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CABLEKIT_SOURCE_DATA_DIR="${CABLEKIT_DATA_DIR}" CABLEKIT_INSTALL_DATA_DIR="${CABLEKIT_INSTALL_DATA_DIR}")
