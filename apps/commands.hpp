@@ -26,5 +26,7 @@ void addRunCommands(CLI::App& app, int& rc);
 void addImportCommands(CLI::App& app, int& rc);
 /// draw (cmd_draw.cpp).
 void addDrawCommands(CLI::App& app, int& rc);
+/// vision locate, render, calibrate, boards, sweep (cmd_vision.cpp).
+void addVisionCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli
