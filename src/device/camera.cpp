@@ -242,7 +242,7 @@ CameraModel loadCamera(const std::string& nameOrPath) {
         "OpenCV calibration file (.yaml)",
         nameOrPath,
         names.empty() ? "" : fmt::format(" (did you mean '{}'?)", closestName(nameOrPath, names)),
-        fmt::join(names, ", ")));
+        detail::commaList(names)));
   CameraModel c = loadCameraFile(dataDirectory("cameras") + "/" + nameOrPath + ".yaml");
   c.name = nameOrPath;
   return c;

@@ -3,6 +3,8 @@
 #pragma once
 
 #include <opencv2/core.hpp>
+#include <string>
+#include <vector>
 
 #include "cablekit/device/camera.hpp"
 
@@ -31,5 +33,16 @@ inline cv::Mat distortion(const CameraModel& c) {
 /// Rotation vector and translation of a transform.
 void toRvecTvec(const RigidTransform& t, cv::Vec3d& rvec, cv::Vec3d& tvec);
 RigidTransform fromRvecTvec(const cv::Vec3d& rvec, const cv::Vec3d& tvec);
+
+/// "a, b, c". (Not fmt::join: with assertions on, as the allocation test builds the device
+/// sources, GCC 12 reports a false -Wstringop-overflow inside fmt's string formatter.)
+inline std::string commaList(const std::vector<std::string>& v) {
+  std::string s;
+  for (const std::string& x : v) {
+    if (!s.empty()) s += ", ";
+    s += x;
+  }
+  return s;
+}
 
 }  // namespace cablekit::detail

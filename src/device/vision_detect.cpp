@@ -586,7 +586,7 @@ cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name) {
     if (canon == d.name) return cv::aruco::getPredefinedDictionary(d.id);
   std::vector<std::string> names = arucoDictionaryNames();
   throw Error(fmt::format("unknown ArUco dictionary '{}' (did you mean '{}'?); OpenCV's: {}", name,
-                          closestName(upper(name), names), fmt::join(names, ", ")));
+                          closestName(upper(name), names), detail::commaList(names)));
 }
 
 }  // namespace detail
@@ -622,7 +622,8 @@ MarkerSpec parseMarker(const std::string& text, double size, const std::string& 
   if (canon.empty()) {
     std::vector<std::string> names = arucoDictionaryNames();
     throw Error(fmt::format("{}: unknown ArUco dictionary '{}' (did you mean '{}'?); OpenCV's: {}",
-                            option, dict, closestName(upper(dict), names), fmt::join(names, ", ")));
+                            option, dict, closestName(upper(dict), names),
+                            detail::commaList(names)));
   }
   m.kind = MarkerSpec::Kind::Aruco;
   m.dictionary = canon;
