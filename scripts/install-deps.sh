@@ -3,8 +3,8 @@
 # Idempotent: packages already present are left alone and nothing is fetched for them.
 # clang and libclang-rt-14-dev (libFuzzer, which clang only recommends) build the fuzz targets;
 # gcc-avr, binutils-avr and avr-libc build CUBE^2's board firmware, simavr and libsimavr-dev run
-# it in its integration test (docs/drives.md "Serial board (CUBE²)");
-# lld links (CMakeLists.txt, CABLEKIT_LLD).
+# it in its integration test (docs/drives.md "Serial board (CUBE²)"); OpenCV 4.6 with its contrib
+# modules (ArUco) is the vision pipeline's (docs/vision.md); lld links (CMakeLists.txt, CABLEKIT_LLD).
 set -euo pipefail
 
 packages=(
@@ -12,6 +12,7 @@ packages=(
   libeigen3-dev libyaml-cpp-dev nlohmann-json3-dev libcli11-dev libfmt-dev
   libgtest-dev libgmock-dev librapidcheck-dev libbenchmark-dev libglpk-dev
   gnuplot-nox libpagmo-dev libtinyxml2-dev
+  libopencv-dev libopencv-contrib-dev
   clang libclang-rt-14-dev
   pybind11-dev python3-dev python3-numpy python3-pytest libopenmpi-dev openmpi-bin
   gcc-avr binutils-avr avr-libc simavr libsimavr-dev
