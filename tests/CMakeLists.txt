@@ -44,7 +44,7 @@ elseif(TARGET cube2_simavr_board)
                              CABLEKIT_SIMAVR_MISSING="avr-g++ was not found, no firmware to run")
 else()
   target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_SIMAVR=0
-                             CABLEKIT_SIMAVR_MISSING="simavr (simavr/sim_avr.h, libsimavr) was not found")
+                             "CABLEKIT_SIMAVR_MISSING=\"simavr (simavr/sim_avr.h, libsimavr) was not found\"")
 endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 include(GoogleTest)
@@ -57,24 +57,27 @@ else()
   gtest_discover_tests(cablekit_tests DISCOVERY_TIMEOUT 60 PROPERTIES TIMEOUT 600)
 endif()
 
-# The allocation test replaces global operator new, which the sanitizers also replace: it is
+# The allocation tests replace malloc, which the sanitizers also replace: they are
 # built only without them.
 if(NOT CABLEKIT_SANITIZE)
-# It compiles the library sources itself with EIGEN_RUNTIME_NO_MALLOC and assertions enabled.
+# It compiles the real-time sources itself with EIGEN_RUNTIME_NO_MALLOC and assertions enabled
+# (their archive members are then never pulled from the library, which gives it the rest) and
+# counts every malloc besides (counting_malloc.hpp).
 get_target_property(CABLEKIT_LIB_SOURCES cablekit SOURCES)
 list(TRANSFORM CABLEKIT_LIB_SOURCES PREPEND ${PROJECT_SOURCE_DIR}/src/)
-add_executable(cablekit_alloc_tests alloc/test_no_heap.cpp ${CABLEKIT_LIB_SOURCES})
+set(CABLEKIT_RT_SOURCES ${CABLEKIT_LIB_SOURCES})
+list(FILTER CABLEKIT_RT_SOURCES INCLUDE REGEX "/(kinematics|statics|indices|dynamics|session|device)/|/trajectory/trajectory\\.cpp$|/control/(drives|ellipse|force_field|force_control|pose_estimator|joint_pid|block_control|controllers)\\.cpp$")
+list(FILTER CABLEKIT_RT_SOURCES EXCLUDE REGEX "/device/(vision_[a-z_]*|camera)\\.cpp$")
+add_executable(cablekit_alloc_tests alloc/test_no_heap.cpp ${CABLEKIT_RT_SOURCES})
 target_include_directories(cablekit_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include
-  ${PROJECT_SOURCE_DIR}/firmware/common ${PROJECT_SOURCE_DIR}/firmware/cube2_board
-  ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
-target_link_libraries(cablekit_alloc_tests PRIVATE Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2 fmt::fmt GTest::gtest GTest::gtest_main
-                      ${CABLEKIT_OPENCV_LIBS} cablekit_warnings)
+  ${PROJECT_SOURCE_DIR}/src ${PROJECT_SOURCE_DIR}/firmware/common
+  ${PROJECT_SOURCE_DIR}/firmware/cube2_board ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
+target_link_libraries(cablekit_alloc_tests PRIVATE cablekit::cablekit yaml-cpp tinyxml2::tinyxml2
+                      fmt::fmt GTest::gtest GTest::gtest_main cablekit_warnings)
 target_compile_definitions(cablekit_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   CABLEKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"
   CABLEKIT_SOURCE_DATA_DIR="${CABLEKIT_DATA_DIR}" CABLEKIT_INSTALL_DATA_DIR="${CABLEKIT_INSTALL_DATA_DIR}")
-# Assertions on (so Eigen's malloc guard fires) for the real-time sources only.
-set(CABLEKIT_RT_SOURCES ${CABLEKIT_LIB_SOURCES})
-list(FILTER CABLEKIT_RT_SOURCES INCLUDE REGEX "/(kinematics|statics|indices|dynamics|session|device)/|/trajectory/trajectory\\.cpp$|/control/(drives|ellipse|force_field|force_control|pose_estimator|joint_pid|block_control|controllers)\\.cpp$")
+# Assertions on (so Eigen's malloc guard fires).
 set_source_files_properties(${CABLEKIT_RT_SOURCES} alloc/test_no_heap.cpp PROPERTIES COMPILE_OPTIONS "-UNDEBUG")
 gtest_discover_tests(cablekit_alloc_tests DISCOVERY_TIMEOUT 60)
 # Session::cycle, in an executable of its own that counts every malloc (operator new's and

@@ -2,6 +2,7 @@
 // record and the events (what `cablekit run` does, without the script).
 #pragma once
 
+#include <cmath>
 #include <memory>
 #include <vector>
 
@@ -19,49 +20,35 @@ inline CableVector restTensions(const RobotModel& m, const Pose& x) {
   return f;
 }
 
-struct RuntimeRig {
-  RobotModel model;
-  RuntimeOptions options;
-  SimulatedBackendOptions device;
-  std::unique_ptr<SimulatedBackend> backend;
-  std::unique_ptr<Runtime> runtime;
-  std::unique_ptr<SimulatedPerson> person;
+/// The loop every rig runs: a runtime on its drive with the simulated person acting on the
+/// plant, the runtime's events collected, host commands sent, states waited for. A rig sets the
+/// five pointers and may measure every cycle in `measure`.
+struct RigLoop {
+  RigLoop() = default;
+  RigLoop(const RigLoop&) = delete;  // the pointers refer to the rig's own members
+  RigLoop& operator=(const RigLoop&) = delete;
+  virtual ~RigLoop() = default;
   std::vector<RuntimeEvent> events;
-  std::vector<RuntimeRow> rows;
-  std::vector<DriveCommand> commands;
   int next_id = 1;
 
-  /// The robot's device with encoder zeros from `seed`, starting at rest at `start` (empty: home).
-  explicit RuntimeRig(const std::string& robot, std::uint64_t seed = 1, Pose start = {},
-                      const std::vector<FaultInjection>& faults = {})
-      : model(loadRobot(robot)) {
-    options = runtimeDefaults(model);
-    device = simulatedDeviceOptions(model, options);
-    device.seed = seed;
-    if (start.size() == 0) start = model.home();
-    backend = std::make_unique<SimulatedBackend>(model, device, start, restTensions(model, start));
-    for (const auto& f : faults) backend->inject(f);
-    runtime = std::make_unique<Runtime>(model, *backend, options);
-    person = std::make_unique<SimulatedPerson>(model);
-  }
   /// n control cycles.
   void run(long n) {
     for (long k = 0; k < n; ++k) {
-      runtime->cycle();
-      backend->advance();
-      rows.push_back(runtime->row());
-      person->observe(*runtime, *backend);
+      loop_runtime->cycle();
+      loop_drive->advance();
+      loop_person->observe(*loop_runtime, *loop_plant);
       RuntimeEvent e;
-      while (runtime->nextEvent(e)) events.push_back(e);
+      while (loop_runtime->nextEvent(e)) events.push_back(e);
+      measure();
     }
   }
   /// Runs for t seconds.
-  void wait(double t) { run(std::lround(t / device.period)); }
+  void wait(double t) { run(std::lround(t / loop_drive->period())); }
   /// Runs until the state is s (true) or timeout seconds pass (false).
   bool until(DeviceState s, double timeout) {
-    const long n = std::lround(timeout / device.period);
-    for (long k = 0; k < n && runtime->state() != s; ++k) run(1);
-    return runtime->state() == s;
+    const long n = std::lround(timeout / loop_drive->period());
+    for (long k = 0; k < n && loop_runtime->state() != s; ++k) run(1);
+    return loop_runtime->state() == s;
   }
   /// Sends a host command and runs the cycle that applies it.
   void send(DeviceEvent e, const Pose& target = {}, const Trajectory* exercise = nullptr) {
@@ -70,14 +57,15 @@ struct RuntimeRig {
     c.target = target;
     c.exercise = exercise;
     c.id = next_id++;
-    runtime->command(c);
+    loop_runtime->command(c);
     run(1);
   }
-  /// Enable and the whole calibration of the device's kind; true when calibrated.
+  /// Enable and the whole calibration of the device's kind (the therapies' scripts); true when
+  /// calibrated.
   bool calibrate() {
     run(1);
     send(DeviceEvent::Enable);
-    const CalibrationKind k = model.device().calibration.kind;
+    const CalibrationKind k = loop_model->device().calibration.kind;
     if (k == CalibrationKind::Autotune) return until(DeviceState::WaitingForCommands, 40.0);
     if (!until(DeviceState::WaitingForCalibrationOk, 60.0)) return false;
     wait(3.0);
@@ -95,11 +83,54 @@ struct RuntimeRig {
       if (e.kind == kind) v.push_back(e);
     return v;
   }
+  /// The fault events.
+  std::vector<RuntimeEvent> faults() const { return of(RuntimeEvent::Kind::Fault); }
   /// Distance of the pose estimate from the truth (translations, m).
   double estimateError() const {
-    const int nt = translationDof(model.motion());
-    return (runtime->estimate().head(nt) - backend->trueState()->pose.head(nt)).norm();
+    const int nt = translationDof(loop_model->motion());
+    return (loop_runtime->estimate().head(nt) - loop_plant->trueState()->pose.head(nt)).norm();
   }
+
+ protected:
+  /// Called after every cycle, once its events are in.
+  virtual void measure() {}
+  const RobotModel* loop_model = nullptr;
+  Runtime* loop_runtime = nullptr;
+  DriveBackend* loop_drive = nullptr;
+  SimulatedBackend* loop_plant = nullptr;
+  SimulatedPerson* loop_person = nullptr;
+};
+
+struct RuntimeRig : RigLoop {
+  RobotModel model;
+  RuntimeOptions options;
+  SimulatedBackendOptions device;
+  std::unique_ptr<SimulatedBackend> backend;
+  std::unique_ptr<Runtime> runtime;
+  std::unique_ptr<SimulatedPerson> person;
+  std::vector<RuntimeRow> rows;
+
+  /// The robot's device with encoder zeros from `seed`, starting at rest at `start` (empty: home).
+  explicit RuntimeRig(const std::string& robot, std::uint64_t seed = 1, Pose start = {},
+                      const std::vector<FaultInjection>& faults = {})
+      : model(loadRobot(robot)) {
+    options = runtimeDefaults(model);
+    device = simulatedDeviceOptions(model, options);
+    device.seed = seed;
+    if (start.size() == 0) start = model.home();
+    backend = std::make_unique<SimulatedBackend>(model, device, start, restTensions(model, start));
+    for (const auto& f : faults) backend->inject(f);
+    runtime = std::make_unique<Runtime>(model, *backend, options);
+    person = std::make_unique<SimulatedPerson>(model);
+    loop_model = &model;
+    loop_runtime = runtime.get();
+    loop_drive = backend.get();
+    loop_plant = backend.get();
+    loop_person = person.get();
+  }
+
+ protected:
+  void measure() override { rows.push_back(runtime->row()); }
 };
 
 }  // namespace cablekit::test

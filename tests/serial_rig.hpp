@@ -17,10 +17,11 @@
 #include "cablekit/model/load.hpp"
 #include "cablekit/statics/tension_distribution.hpp"
 #include "cablekit/trajectory/exercises.hpp"
+#include "runtime_rig.hpp"
 
 namespace cablekit::test {
 
-struct SerialRig {
+struct SerialRig : RigLoop {
   RobotModel model;
   RuntimeOptions options;
   SimulatedBackendOptions device;
@@ -31,8 +32,6 @@ struct SerialRig {
   std::unique_ptr<Runtime> runtime;
   std::unique_ptr<SimulatedPerson> person;
   std::deque<Trajectory> exercises;
-  std::vector<RuntimeEvent> events;
-  int next_id = 1;
   // Tracking during trajectory control: sum of squares, samples, largest (m).
   double sq = 0.0, worst = 0.0;
   long samples = 0;
@@ -66,37 +65,22 @@ struct SerialRig {
     }
     runtime = std::make_unique<Runtime>(model, *drive, options);
     person = std::make_unique<SimulatedPerson>(model);
+    loop_model = &model;
+    loop_runtime = runtime.get();
+    loop_drive = drive;
+    loop_plant = plant.get();
+    loop_person = person.get();
   }
-  void run(long n) {
-    for (long k = 0; k < n; ++k) {
-      runtime->cycle();
-      drive->advance();
-      person->observe(*runtime, *plant);
-      RuntimeEvent e;
-      while (runtime->nextEvent(e)) events.push_back(e);
-      if (runtime->state() == DeviceState::TrajectoryControl && drive->trueState()) {
-        const Pose& t = drive->trueState()->pose;
-        const Pose& r = runtime->controller().reference();
-        const double d = (t.head(3) - r.head(3)).norm();
-        sq += d * d;
-        worst = std::max(worst, d);
-        ++samples;
-      }
+  /// The tracking error during trajectory control.
+  void measure() override {
+    if (runtime->state() == DeviceState::TrajectoryControl && drive->trueState()) {
+      const Pose& t = drive->trueState()->pose;
+      const Pose& r = runtime->controller().reference();
+      const double d = (t.head(3) - r.head(3)).norm();
+      sq += d * d;
+      worst = std::max(worst, d);
+      ++samples;
     }
-  }
-  void wait(double t) { run(std::lround(t / device.period)); }
-  bool until(DeviceState s, double timeout) {
-    const long n = std::lround(timeout / device.period);
-    for (long k = 0; k < n && runtime->state() != s; ++k) run(1);
-    return runtime->state() == s;
-  }
-  void send(DeviceEvent e, const Trajectory* exercise = nullptr) {
-    HostCommand c;
-    c.event = e;
-    c.exercise = exercise;
-    c.id = next_id++;
-    runtime->command(c);
-    run(1);
   }
   /// `cablekit run`'s "wait until exercise_done".
   bool exerciseDone() const {
@@ -108,7 +92,7 @@ struct SerialRig {
   }
   bool exercise(const std::string& name, double timeout = 120.0) {
     exercises.push_back(loadTrajectory(name));
-    send(DeviceEvent::StartTask, &exercises.back());
+    send(DeviceEvent::StartTask, {}, &exercises.back());
     const long n = std::lround(timeout / device.period);
     for (long k = 0; k < n && !exerciseDone(); ++k) run(1);
     return exerciseDone();
@@ -127,15 +111,6 @@ struct SerialRig {
     return true;
   }
   double rms() const { return samples ? std::sqrt(sq / samples) : 0.0; }
-  std::vector<RuntimeEvent> faults() const {
-    std::vector<RuntimeEvent> v;
-    for (const auto& e : events)
-      if (e.kind == RuntimeEvent::Kind::Fault) v.push_back(e);
-    return v;
-  }
-  double estimateError() const {
-    return (runtime->estimate().head(3) - plant->trueState()->pose.head(3)).norm();
-  }
 };
 
 }  // namespace cablekit::test

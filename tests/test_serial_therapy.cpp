@@ -56,7 +56,7 @@ void faultRow(const FaultCase& fc) {
   rig.send(DeviceEvent::Enable);
   ASSERT_TRUE(rig.until(DeviceState::WaitingForCommands, 40));
   rig.exercises.push_back(loadTrajectory("cube2_frontal_circle"));
-  rig.send(DeviceEvent::StartTask, &rig.exercises.back());
+  rig.send(DeviceEvent::StartTask, {}, &rig.exercises.back());
   rig.wait(2.0);
   ASSERT_EQ(rig.runtime->state(), DeviceState::TrajectoryControl);
   ASSERT_TRUE(rig.faults().empty());

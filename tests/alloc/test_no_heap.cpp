@@ -1,7 +1,7 @@
 // Proves that inverse and forward kinematics and the wrench-closure test never touch the heap.
-// This executable compiles the library sources itself with EIGEN_RUNTIME_NO_MALLOC and without
-// NDEBUG, so any Eigen heap allocation inside the guarded region aborts; a replaced global
-// operator new counts every other allocation.
+// This executable compiles the real-time sources itself with EIGEN_RUNTIME_NO_MALLOC and without
+// NDEBUG, so an Eigen heap allocation inside the guarded region aborts there; malloc, counted
+// (counting_malloc.hpp), catches every other allocation, operator new's included.
 #include <gtest/gtest.h>
 
 #include <atomic>
@@ -12,52 +12,20 @@
 #include "cablekit/cablekit.hpp"
 #include "cablekit/device/runtime.hpp"
 #include "cablekit/device/simulated_person.hpp"
-
-namespace {
-std::atomic<long> g_news{0};
-}
-
-// The replacement operator new below allocates with malloc, so free is its matching release; GCC
-// cannot see that once it inlines them.
-#if defined(__GNUC__) && !defined(__clang__)
-#pragma GCC diagnostic ignored "-Wmismatched-new-delete"
-#endif
-
-void* operator new(std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void* operator new[](std::size_t n) {
-  g_news.fetch_add(1, std::memory_order_relaxed);
-  if (void* p = std::malloc(n ? n : 1)) return p;
-  throw std::bad_alloc();
-}
-void operator delete(void* p) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p) noexcept {
-  std::free(p);
-}
-void operator delete(void* p, std::size_t) noexcept {
-  std::free(p);
-}
-void operator delete[](void* p, std::size_t) noexcept {
-  std::free(p);
-}
+#include "counting_malloc.hpp"
 
 using namespace cablekit;
 
 namespace {
 
-/// Runs f with Eigen heap allocation forbidden and returns the number of operator new calls.
+/// Runs f with Eigen heap allocation forbidden and returns the number of allocations it made.
 template <class F>
 long countAllocations(F&& f) {
-  const long before = g_news.load();
+  const long before = g_mallocs.load();
   Eigen::internal::set_is_malloc_allowed(false);
   f();
   Eigen::internal::set_is_malloc_allowed(true);
-  return g_news.load() - before;
+  return g_mallocs.load() - before;
 }
 
 std::vector<std::string> robots() {

@@ -2,35 +2,11 @@
 // touch the heap: the simulated board on a pseudo-terminal, CUBE^2 held at home under the joint
 // controller. The board's step (advance(): the simulation's lockstep) is left out of the count
 // only where it runs the simulated device; the host's side is counted whole. This executable
-// replaces malloc, calloc and realloc with counting ones, as test_session_no_heap.cpp does.
+// replaces malloc, calloc and realloc with counting ones (counting_malloc.hpp).
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
-
 #include "../serial_rig.hpp"
-
-namespace {
-std::atomic<long> g_mallocs{0};
-}
-
-extern "C" {
-void* __libc_malloc(std::size_t n);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t n);
-void* malloc(std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
+#include "counting_malloc.hpp"
 
 using namespace cablekit;
 
@@ -66,4 +42,24 @@ TEST(SerialNoHeap, ReadWriteAndTheRuntimeCycleOverTheBoard) {
     rig.serial->advance();
   }
   EXPECT_EQ(direct, 0);
+  // The port unplugged and plugged again: read() reopens it (and says hello) without the heap.
+  // The re-plug itself is the board's side (a new pseudo-terminal) and is not counted.
+  rig.board->unplug();
+  long lost = 0;
+  for (int k = 0; k < 450; ++k) {
+    const long before = g_mallocs.load();
+    rig.runtime->cycle();
+    lost += g_mallocs.load() - before;
+    rig.drive->advance();
+  }
+  rig.board->replug();
+  for (int k = 0; k < 450; ++k) {
+    const long before = g_mallocs.load();
+    rig.runtime->cycle();
+    lost += g_mallocs.load() - before;
+    rig.drive->advance();
+  }
+  EXPECT_EQ(lost, 0);
+  EXPECT_EQ(rig.serial->linkState(), SerialLinkState::Up);
+  EXPECT_GE(rig.serial->stats().reconnects, 1u);
 }

@@ -1,11 +1,9 @@
 // Session::cycle never touches the heap: on the Runner's plant (joint and tunnel controllers, as
 // `cablekit simulate` runs them) and on the simulated device with the tension clamp. This
-// executable links the library as built and replaces malloc, calloc and realloc with counting
-// ones (glibc's __libc_* underneath), so every allocation counts: operator new's and Eigen's.
+// executable links the library as built and counts every allocation
+// (counting_malloc.hpp): operator new's and Eigen's.
 #include <gtest/gtest.h>
 
-#include <atomic>
-#include <cstddef>
 #include <vector>
 
 #include "../canopen_rig.hpp"
@@ -18,28 +16,7 @@
 #include "cablekit/session/runner_backend.hpp"
 #include "cablekit/session/session.hpp"
 #include "cablekit/trajectory/exercises.hpp"
-
-namespace {
-std::atomic<long> g_mallocs{0};
-}
-
-extern "C" {
-void* __libc_malloc(std::size_t n);
-void* __libc_calloc(std::size_t n, std::size_t size);
-void* __libc_realloc(void* p, std::size_t n);
-void* malloc(std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_malloc(n);
-}
-void* calloc(std::size_t n, std::size_t size) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_calloc(n, size);
-}
-void* realloc(void* p, std::size_t n) noexcept {
-  g_mallocs.fetch_add(1, std::memory_order_relaxed);
-  return __libc_realloc(p, n);
-}
-}
+#include "counting_malloc.hpp"
 
 using namespace cablekit;
 
