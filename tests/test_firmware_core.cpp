@@ -227,6 +227,30 @@ TEST(FirmwareCore, HostSilenceZeroesThePwmWithin50msLatched) {
   EXPECT_EQ(b.core.state(), proto::kStateRunning);
 }
 
+/// The silence stop does not depend on the host's hello: a host that resets and enables the
+/// outputs without one, then dies, still has them zeroed within 50 ms; and hellos alone do not
+/// keep running outputs alive.
+TEST(FirmwareCore, HostSilenceStopsOutputsEnabledWithoutAHelloAndHellosDoNotFeedIt) {
+  for (const bool hellos : {false, true}) {
+    Bench b;
+    b.reset();
+    b.command(true, 16384);
+    ASSERT_EQ(b.level(), 400) << "hellos " << hellos;
+    EXPECT_FALSE(b.core.streaming());
+    const std::uint32_t last_command = b.now;
+    std::uint32_t zero_at = 0;
+    for (int k = 0; k < 700 && !zero_at; ++k) {
+      b.wait(100);
+      if (hellos && k % 50 == 0) b.hello();  // every 5 ms
+      if (b.level() == 0) zero_at = b.now;
+    }
+    ASSERT_NE(zero_at, 0u) << "hellos " << hellos;
+    EXPECT_LE(zero_at - last_command, 50000u) << "hellos " << hellos;
+    EXPECT_GT(zero_at - last_command, 49000u) << "hellos " << hellos;
+    EXPECT_TRUE(b.core.faults() & proto::kFaultHostTimeout);
+  }
+}
+
 TEST(FirmwareCore, EmergencyStopInputLatchesUntilClosedAndReset) {
   Bench b;
   b.run(-8000);

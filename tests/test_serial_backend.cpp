@@ -216,6 +216,72 @@ TEST(SerialBackend, HungUpPortFailsAtOnceAndReconnects) {
   EXPECT_EQ(l.board->state(), 3);  // the enable edge cleared the new power-on fault
 }
 
+/// After a replug the runtime's clock goes on from where it was, one period a cycle: the
+/// board's time does not restart behind it (the fault monitor's speeds and watchdog need it).
+TEST(SerialBackend, TimeGoesOnAPeriodACycleAfterAReconnection) {
+  Link l;
+  for (int k = 0; k < 10; ++k) l.cycle(0.1);
+  l.board->unplug();
+  for (int k = 0; k < 300; ++k) l.cycle(NAN);  // 0.3 s out: the host's clock goes on
+  const double before = l.r.time;
+  EXPECT_NEAR(before, 0.31, 0.002);
+  l.board->replug();
+  int k = 0;
+  while (l.cycle(NAN) != BackendStatus::Ok && k < 1000) ++k;
+  ASSERT_EQ(l.serial->linkState(), SerialLinkState::Up);
+  double last = l.r.time;
+  EXPECT_GT(last, before);
+  for (int j = 0; j < 20; ++j) {
+    l.cycle(NAN);
+    EXPECT_NEAR(l.r.time - last, 1e-3, 1e-6) << "cycle " << j << " after the reconnection";
+    last = l.r.time;
+  }
+}
+
+/// A board that restarts with the port left open (watchdog or brown-out) sends heartbeats: the
+/// host says hello again and the link comes back without a replug; the counts go on from where
+/// they were (the host's), not from the restarted board's zero.
+TEST(SerialBackend, BoardRestartWithThePortOpenIsReconnected) {
+  Link l;
+  for (int k = 0; k < 50; ++k) ASSERT_EQ(l.cycle(0.3), BackendStatus::Ok);
+  const long long count = l.r.encoder_counts[0];
+  ASSERT_NE(count, 0);
+  l.board->reboot();
+  int k = 0;
+  while (l.cycle(NAN) == BackendStatus::Ok && k < 100) ++k;  // lost: silent, then handshaking
+  k = 0;
+  while (l.cycle(NAN) != BackendStatus::Ok && k < 1000) ++k;
+  EXPECT_EQ(l.serial->linkState(), SerialLinkState::Up);
+  EXPECT_LE(k, 250);  // within a heartbeat period (100 ms) and the link timeout
+  EXPECT_EQ(l.serial->stats().board_restarts, 1u);
+  EXPECT_EQ(l.board->boots(), 2);
+  // Inhibited since: the motor stood still, so the host's count is where it was.
+  EXPECT_NEAR(static_cast<double>(l.r.encoder_counts[0]), static_cast<double>(count), 50.0);
+  for (int j = 0; j < 3; ++j) l.cycle(0.1);
+  EXPECT_EQ(l.board->state(), 3);  // the enable edge cleared the power-on fault
+}
+
+/// A port whose buffer is full (the board not reading) keeps only the newest command waiting:
+/// the board, reading again, gets the latest duties, not a backlog of old ones.
+TEST(SerialBackend, AFullPortKeepsOnlyTheNewestCommandWaiting) {
+  Link l;
+  for (int k = 0; k < 5; ++k) l.cycle(0.1);
+  DriveCommand c;
+  c.mode = DriveMode::Voltage;
+  c.inhibit = false;
+  int k = 0;
+  for (; k < 200000 && l.serial->stats().tx_replaced < 10; ++k) {
+    c.value.setConstant(l.model.numCables(), 0.1 + 1e-6 * k);
+    l.serial->write(c);  // the board takes nothing until the next advance()
+  }
+  ASSERT_GE(l.serial->stats().tx_replaced, 10u) << "the port never filled in " << k << " writes";
+  EXPECT_EQ(l.serial->stats().tx_dropped, 0u);
+  // The board catches up; the next cycles carry 0.5: it runs at 0.5, not at a stale duty.
+  for (int j = 0; j < 20; ++j) l.cycle(0.5);
+  EXPECT_NEAR(l.board->duty(0), 0.5, 2.0 / l.board->pwmTop());
+  EXPECT_EQ(l.serial->linkState(), SerialLinkState::Up);
+}
+
 TEST(SerialBackend, BoardFaultWhileEnabledIsADriveLost) {
   Link l;
   for (int k = 0; k < 5; ++k) l.cycle(0.1);

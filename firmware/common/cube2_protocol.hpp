@@ -95,6 +95,7 @@ const int16_t kDutyFull = 32767;
 #include <util/crc16.h>
 namespace cube2 {
 namespace proto {
+/// One byte into the CRC-16/CCITT-FALSE register (poly 0x1021, MSB first).
 inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
   return _crc_xmodem_update(crc, b);
 }
@@ -108,6 +109,7 @@ inline uint16_t crc16Update(uint16_t crc, uint8_t b) {
   return crc;
 }
 #endif
+/// CRC-16/CCITT-FALSE of n bytes (init 0xFFFF; over a frame with its CRC: 0).
 inline uint16_t crc16(const uint8_t* p, size_t n, uint16_t crc = 0xFFFF) {
   for (size_t i = 0; i < n; ++i) crc = crc16Update(crc, p[i]);
   return crc;
@@ -156,6 +158,7 @@ inline int cobsDecodeInPlace(uint8_t* buf, size_t n) {
 
 // ---------------------------------------------------------------------------------------------
 // Little-endian fields.
+/// Little-endian stores and loads of 16- and 32-bit fields.
 inline void put16(uint8_t* p, uint16_t v) {
   p[0] = static_cast<uint8_t>(v);
   p[1] = static_cast<uint8_t>(v >> 8);
@@ -222,11 +225,13 @@ struct Heartbeat {
   uint16_t faults;
 };
 
+/// Body of a command; its length.
 inline uint8_t packCommand(const Command& c, uint8_t* b) {
   b[0] = c.flags;
   for (uint8_t i = 0; i < kChannels; ++i) put16(b + 1 + 2 * i, static_cast<uint16_t>(c.duty[i]));
   return kCommandBody;
 }
+/// A command from its body; false when the length is wrong.
 inline bool unpackCommand(const uint8_t* b, uint8_t n, Command& c) {
   if (n != kCommandBody) return false;
   c.flags = b[0];
@@ -237,6 +242,7 @@ inline bool unpackCommand(const uint8_t* b, uint8_t n, Command& c) {
   }
   return true;
 }
+/// Body of a hello answer; its length.
 inline uint8_t packHelloAck(const HelloAck& h, uint8_t* b) {
   b[0] = h.protocol;
   b[1] = h.fw_major;
@@ -248,6 +254,7 @@ inline uint8_t packHelloAck(const HelloAck& h, uint8_t* b) {
   put16(b + 10, h.current_limit_ma);
   return kHelloAckBody;
 }
+/// A hello answer from its body; false when the length is wrong.
 inline bool unpackHelloAck(const uint8_t* b, uint8_t n, HelloAck& h) {
   if (n != kHelloAckBody) return false;
   h.protocol = b[0];
@@ -260,6 +267,7 @@ inline bool unpackHelloAck(const uint8_t* b, uint8_t n, HelloAck& h) {
   h.current_limit_ma = get16(b + 10);
   return true;
 }
+/// Body of a status; its length.
 inline uint8_t packStatus(const Status& s, uint8_t* b) {
   put32(b, s.time_us);
   b[4] = s.ack_seq;
@@ -273,6 +281,7 @@ inline uint8_t packStatus(const Status& s, uint8_t* b) {
     put16(b + 11 + 4 * kChannels + 2 * i, static_cast<uint16_t>(s.current_ma[i]));
   return kStatusBody;
 }
+/// A status from its body; false when the length is wrong.
 inline bool unpackStatus(const uint8_t* b, uint8_t n, Status& s) {
   if (n != kStatusBody) return false;
   s.time_us = get32(b);
@@ -287,12 +296,14 @@ inline bool unpackStatus(const uint8_t* b, uint8_t n, Status& s) {
     s.current_ma[i] = static_cast<int16_t>(get16(b + 11 + 4 * kChannels + 2 * i));
   return true;
 }
+/// Body of a heartbeat; its length.
 inline uint8_t packHeartbeat(const Heartbeat& h, uint8_t* b) {
   put32(b, h.time_us);
   b[4] = h.state;
   put16(b + 5, h.faults);
   return kHeartbeatBody;
 }
+/// A heartbeat from its body; false when the length is wrong.
 inline bool unpackHeartbeat(const uint8_t* b, uint8_t n, Heartbeat& h) {
   if (n != kHeartbeatBody) return false;
   h.time_us = get32(b);
@@ -326,7 +337,7 @@ struct RxCounters {
 /// Collects bytes into frames; fixed storage, no heap.
 class Receiver {
  public:
-  Receiver() : n_(0), len_(0), overflow_(false), have_seq_(false), last_seq_(0) { clearCounters(); }
+  Receiver() : n_(0), overflow_(false), have_seq_(false), last_seq_(0) { clearCounters(); }
   void clearCounters() {
     RxCounters z = {0, 0, 0, 0, 0, 0, 0, 0, 0, 0};
     c_ = z;
@@ -350,7 +361,6 @@ class Receiver {
     const bool over = overflow_;
     n_ = 0;
     overflow_ = false;
-    len_ = 0;
     if (over) return fail(kRxOverflow, c_.overflow);
     if (n == 0) return kRxNone;
     const int d = cobsDecodeInPlace(buf_, n);
@@ -359,7 +369,6 @@ class Receiver {
     if (buf_[3] > kMaxBody || d != kHeader + buf_[3] + kCrcBytes)
       return fail(kRxBadLength, c_.bad_length);
     if (crc16(buf_, static_cast<size_t>(d)) != 0) return fail(kRxBadCrc, c_.bad_crc);
-    len_ = static_cast<uint8_t>(d);
     if (buf_[0] != kProtocolVersion) return fail(kRxWrongVersion, c_.wrong_version);
     if (have_seq_) c_.lost += static_cast<uint8_t>(buf_[2] - last_seq_ - 1);
     have_seq_ = true;
@@ -375,6 +384,7 @@ class Receiver {
   const uint8_t* body() const { return buf_ + kHeader; }
   /// Forgets the sequence (the next frame starts a new count), e.g. after a reconnection.
   void resetSequence() { have_seq_ = false; }
+  /// Frames and errors counted so far.
   const RxCounters& counters() const { return c_; }
 
  private:
@@ -384,7 +394,7 @@ class Receiver {
     return r;
   }
   uint8_t buf_[kMaxWire];
-  uint8_t n_, len_;
+  uint8_t n_;
   bool overflow_, have_seq_;
   uint8_t last_seq_;
   RxCounters c_;

@@ -26,8 +26,12 @@ namespace cube2 {
 
 #if defined(__GNUC__)
 #define CUBE2_ALWAYS_INLINE inline __attribute__((always_inline))
+/// Compiler barrier: memory accesses are not moved across it (the ring's bytes and its indices,
+/// shared with the transmit interrupt; volatile orders only the volatile accesses).
+#define CUBE2_BARRIER() __asm__ __volatile__("" ::: "memory")
 #else
 #define CUBE2_ALWAYS_INLINE inline
+#define CUBE2_BARRIER() ((void)0)
 #endif
 
 const uint8_t kFirmwareMajor = 1;
@@ -163,7 +167,8 @@ class BoardCore {
     switch (rx_.type()) {
       case proto::kHello:
         streaming_ = true;
-        last_cmd_us_ = now_us;
+        // The silence clock starts with the stream; while the outputs run only commands feed it.
+        if (state_ != proto::kStateRunning) last_cmd_us_ = now_us;
         sendHelloAck();
         sendStatus();  // the last sample at once: the host need not wait a tick
         break;
@@ -213,9 +218,11 @@ class BoardCore {
     ticked_ = true;
     last_ = in;
     if (in.estop_open) latch(proto::kFaultEstopInput);
-    // Host silence: zero at the first tick from which the next would be past the timeout.
+    // Host silence: zero at the first tick from which the next would be past the timeout; armed
+    // by the stream and by running outputs (a host that enabled them without a hello).
     const uint32_t silence = static_cast<uint32_t>(now - last_cmd_us_);
-    if (streaming_ && silence + cfg_.tick_us > timeout_us_) latch(proto::kFaultHostTimeout);
+    if ((streaming_ || state_ == proto::kStateRunning) && silence + cfg_.tick_us > timeout_us_)
+      latch(proto::kFaultHostTimeout);
     const uint16_t trip_ticks = trip_ticks_;
     for (uint8_t i = 0; i < kChannels; ++i) {
       const int16_t c = in.current_ma[i];
@@ -243,6 +250,7 @@ class BoardCore {
 
   /// The PWM levels (signed, +-pwm_top) and whether they changed since the last call.
   const int16_t* pwm() const { return pwm_; }
+  /// True when the PWM levels changed since the last call (the hardware layer writes them then).
   bool takePwmChanged() {
     const bool c = pwm_changed_;
     pwm_changed_ = false;
@@ -250,21 +258,31 @@ class BoardCore {
   }
 
   // Transmit ring: the hardware layer takes bytes (interrupt context on the AVR).
+  /// True when the transmit ring is empty.
   bool txEmpty() const { return tx_head_ == tx_tail_; }
+  /// Takes the next byte to transmit into b; false when there is none.
   CUBE2_ALWAYS_INLINE bool txPop(uint8_t& b) {
     const uint8_t tail = tx_tail_;
     if (tx_head_ == tail) return false;
+    CUBE2_BARRIER();  // the byte is read after the index that shows it
     b = tx_[tail];
     tx_tail_ = static_cast<uint8_t>(tail + 1);
     return true;
   }
 
+  /// The board's state: proto::kStateSafe, kStateReady or kStateRunning.
   uint8_t state() const { return state_; }
+  /// The latched fault bits (proto::kFault*).
   uint16_t faults() const { return faults_; }
+  /// Bit i: channel i tripped its current limit.
   uint8_t overcurrentMask() const { return overcurrent_; }
+  /// True once the host said hello: statuses every tick instead of heartbeats.
   bool streaming() const { return streaming_; }
+  /// The receiver's counters (frames, errors by kind).
   const proto::RxCounters& rxCounters() const { return rx_.counters(); }
+  /// Frames the full transmit ring dropped.
   uint32_t txDropped() const { return tx_dropped_; }
+  /// The configuration the board runs with.
   const BoardConfig& config() const { return cfg_; }
 
  private:
@@ -338,6 +356,7 @@ class BoardCore {
     head = c.end();
     tx_[head++] = 0;
     ++tx_seq_;
+    CUBE2_BARRIER();  // the frame's bytes are in the ring before the index that shows them
     tx_head_ = head;  // published whole: the transmitter never sees a part of the frame
   }
   /// COBS into the ring, the code byte's slot reserved and filled when its block ends (frames

@@ -14,9 +14,9 @@
 #include <cerrno>
 #include <cmath>
 #include <cstring>
-#include <numbers>
 
 #include "cablekit/error.hpp"
+#include "cablekit/kinematics/elongation.hpp"
 #include "cube2_protocol.hpp"
 
 namespace cablekit {
@@ -110,14 +110,16 @@ struct SerialBackend::Impl {
   SerialBoardInfo info;
   SerialBoardStatus board;
   proto::Receiver rx;
-  proto::RxCounters base{};                 // the counters of earlier connections
-  std::uint64_t conn_in = 0, conn_out = 0;  // bytes on this connection
-  std::uint64_t out_since_step = 0;         // bytes written since the clock's last step
+  proto::RxCounters base{};          // the counters of earlier connections
+  std::uint64_t conn_in = 0;         // bytes received on this connection
+  std::uint64_t out_since_step = 0;  // bytes written since the clock's last step
   bool last_bad = false;
   std::uint8_t tx_seq = 0;
-  // Transmit bytes a full port buffer did not take (sent first next time).
+  // Transmit bytes a full port buffer did not take (sent first next time). A command waiting
+  // there whole is replaced by a newer one: the board gets the latest duties, never old ones.
   std::uint8_t pending[512];
   size_t pending_n = 0;
+  long pending_cmd = -1;  // offset of the last whole command in pending, -1: none
   // The latest status, not yet handed to read().
   proto::Status st{};
   bool fresh = false, have_status = false, got_ack = false;
@@ -132,7 +134,6 @@ struct SerialBackend::Impl {
   double time = 0.0, sample_time = 0.0;  // read()'s clock; the last fresh sample's board time
   bool have_sample = false;
   CableVector angle, speed, current, torque;
-  double rad_per_count[proto::kChannels] = {};
   // Enable handling.
   bool enable_wanted = false, reset_pending = false;
   std::uint8_t await_seq = 0, ack_before = 0;
@@ -158,16 +159,39 @@ struct SerialBackend::Impl {
     stats.lost = base.lost + c.lost;
   }
 
-  /// Opens and configures the port; an empty string, or what failed.
-  std::string openPort() {
-    const int f = ::open(opt.path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
-    if (f < 0) return fmt::format("cannot open it: {}", std::strerror(errno));
-    termios t{};
-    if (tcgetattr(f, &t) != 0) {
-      const std::string e = fmt::format("not a serial port: {}", std::strerror(errno));
-      ::close(f);
-      return e;
+  /// Where opening the port failed.
+  enum class OpenFailure { None, Open, NotSerial, Baud, Configure };
+  /// What failed, in words (the constructor's error; read() retries without allocating).
+  std::string describe(OpenFailure f, int err) const {
+    switch (f) {
+      case OpenFailure::Open:
+        return fmt::format("cannot open it: {}", std::strerror(err));
+      case OpenFailure::NotSerial:
+        return fmt::format("not a serial port: {}", std::strerror(err));
+      case OpenFailure::Baud:
+        return fmt::format("{} baud is not a speed termios offers", opt.baud);
+      case OpenFailure::Configure:
+        return fmt::format("cannot configure it: {}", std::strerror(err));
+      case OpenFailure::None:
+        break;
     }
+    return {};
+  }
+  /// Opens and configures the port; what failed (and its errno in err). Never allocates.
+  OpenFailure openPort(int& err) noexcept {
+    err = 0;
+    const int f = ::open(opt.path.c_str(), O_RDWR | O_NOCTTY | O_NONBLOCK | O_CLOEXEC);
+    if (f < 0) {
+      err = errno;
+      return OpenFailure::Open;
+    }
+    const auto fail = [&](OpenFailure what) {
+      err = errno;
+      ::close(f);
+      return what;
+    };
+    termios t{};
+    if (tcgetattr(f, &t) != 0) return fail(OpenFailure::NotSerial);
     cfmakeraw(&t);
     t.c_cflag |= CLOCAL | CREAD;
     t.c_cflag &= ~static_cast<tcflag_t>(CRTSCTS | CSTOPB | PARENB);
@@ -176,17 +200,10 @@ struct SerialBackend::Impl {
     t.c_cc[VMIN] = 1;
     t.c_cc[VTIME] = 0;
     speed_t sp{};
-    if (!baudConstant(opt.baud, sp)) {
-      ::close(f);
-      return fmt::format("{} baud is not a speed termios offers", opt.baud);
-    }
+    if (!baudConstant(opt.baud, sp)) return fail(OpenFailure::Baud);
     cfsetispeed(&t, sp);
     cfsetospeed(&t, sp);
-    if (tcsetattr(f, TCSANOW, &t) != 0) {
-      const std::string e = fmt::format("cannot configure it: {}", std::strerror(errno));
-      ::close(f);
-      return e;
-    }
+    if (tcsetattr(f, TCSANOW, &t) != 0) return fail(OpenFailure::Configure);
     fd = f;
     const proto::RxCounters& c = rx.counters();
     base.frames += c.frames, base.errors += c.errors, base.overflow += c.overflow;
@@ -194,16 +211,17 @@ struct SerialBackend::Impl {
     base.bad_length += c.bad_length, base.bad_crc += c.bad_crc;
     base.wrong_version += c.wrong_version, base.lost += c.lost;
     rx = proto::Receiver();
-    conn_in = conn_out = 0;
+    conn_in = 0;
     out_since_step = 0;
     last_bad = false;
     pending_n = 0;
+    pending_cmd = -1;
     got_ack = false;
     peer_version = -1;
     fresh = false;
     have_status = false;
     reset_pending = false;
-    return {};
+    return OpenFailure::None;
   }
 
   void lose(SerialLinkState s) noexcept {
@@ -223,11 +241,11 @@ struct SerialBackend::Impl {
       if (errno != EAGAIN && errno != EWOULDBLOCK && errno != EINTR) lose(SerialLinkState::Closed);
       return false;
     }
-    conn_out += static_cast<std::uint64_t>(m);
     out_since_step += static_cast<std::uint64_t>(m);
     stats.bytes_out += static_cast<std::uint64_t>(m);
     std::memmove(pending, pending + m, pending_n - static_cast<size_t>(m));
     pending_n -= static_cast<size_t>(m);
+    if (pending_cmd >= 0) pending_cmd = pending_cmd >= m ? pending_cmd - m : -1;  // in flight
     return pending_n == 0;
   }
 
@@ -238,10 +256,18 @@ struct SerialBackend::Impl {
     const size_t k = proto::encodeFrame(type, tx_seq, body, len, w);
     if (!flushPending()) {
       if (fd < 0) return;
+      if (type == proto::kCommand && pending_cmd >= 0 &&
+          static_cast<size_t>(pending_cmd) + k == pending_n) {
+        std::memcpy(pending + pending_cmd, w, k);  // the newest duties replace the waiting ones
+        ++stats.tx_replaced;
+        ++tx_seq;
+        return;
+      }
       if (pending_n + k > sizeof pending) {
         ++stats.tx_dropped;
         return;
       }
+      pending_cmd = type == proto::kCommand ? static_cast<long>(pending_n) : -1;
       std::memcpy(pending + pending_n, w, k);
       pending_n += k;
       ++tx_seq;
@@ -253,12 +279,12 @@ struct SerialBackend::Impl {
       if (errno == EAGAIN || errno == EWOULDBLOCK || errno == EINTR) {
         std::memcpy(pending, w, k);
         pending_n = k;
+        pending_cmd = type == proto::kCommand ? 0 : -1;
         return;
       }
       lose(SerialLinkState::Closed);
       return;
     }
-    conn_out += static_cast<std::uint64_t>(m);
     out_since_step += static_cast<std::uint64_t>(m);
     stats.bytes_out += static_cast<std::uint64_t>(m);
     if (static_cast<size_t>(m) < k) {
@@ -284,7 +310,19 @@ struct SerialBackend::Impl {
       got_ack = true;
       return;
     }
-    if (rx.type() != proto::kStatus) return;  // heartbeats: the board is there, not streaming
+    if (rx.type() == proto::kHeartbeat) {
+      // The board is there but not streaming: it restarted (a watchdog or brown-out reset with
+      // the port kept open). Say hello again; its first status then starts a new connection.
+      if (state == SerialLinkState::Up || state == SerialLinkState::Silent) {
+        lose(SerialLinkState::Handshaking);
+        got_ack = false;
+        have_status = false;
+        ++stats.board_restarts;
+        sendFrame(proto::kHello, nullptr, 0);
+      }
+      return;
+    }
+    if (rx.type() != proto::kStatus) return;
     proto::Status s{};
     if (!proto::unpackStatus(b, len, s)) return;
     st = s;
@@ -294,9 +332,14 @@ struct SerialBackend::Impl {
     if (!have_status) {  // a new connection: time and counts continue from where they were
       have_status = true;
       last_board_us = s.time_us;
+      // The runtime's clock went on through the gap (read()): the board's time continues from it.
+      board_time = std::max(board_time, time);
       if (!counts_valid)
         for (int i = 0; i < proto::kChannels; ++i) count[i] = s.counts[i];
-      for (int i = 0; i < proto::kChannels; ++i) last_raw[i] = s.counts[i];
+      // A board that kept running counted through the gap: its counts continue. One that
+      // restarted (power-on flag) counts from zero: the host's counts go on from where they were.
+      if (!counts_valid || (s.faults & proto::kFaultPowerOn))
+        for (int i = 0; i < proto::kChannels; ++i) last_raw[i] = s.counts[i];
       counts_valid = true;
       have_sample = false;  // no speed across the gap
     }
@@ -413,13 +456,13 @@ SerialBackend::SerialBackend(const RobotModel& model, const SerialBackendOptions
     if (cpt <= 0)
       throw Error(fmt::format("serial backend: cable {} has no encoder counts_per_turn",
                               model.cable(i).name));
-    m.rad_per_count[i] = 2 * std::numbers::pi / cpt;
   }
   m.timeout_cycles = std::max(1L, std::lround(options.link_timeout / options.period));
   m.reopen_cycles = std::max(1L, std::lround(options.reopen_interval / options.period));
   m.angle.setZero(m.n), m.speed.setZero(m.n), m.current.setZero(m.n), m.torque.setZero(m.n);
-  if (const std::string e = m.openPort(); !e.empty())
-    throw Error(fmt::format("serial port {}: {}", options.path, e));
+  int err = 0;
+  if (const Impl::OpenFailure f = m.openPort(err); f != Impl::OpenFailure::None)
+    throw Error(fmt::format("serial port {}: {}", options.path, m.describe(f, err)));
   m.state = SerialLinkState::Handshaking;
   // Hello until the board answers (and its first status arrives).
   const double end = monotonic() + options.handshake_timeout;
@@ -451,6 +494,19 @@ SerialBackend::SerialBackend(const RobotModel& model, const SerialBackendOptions
   if (m.info.channels < m.n || m.info.pwm_top <= 0)
     throw Error(fmt::format("serial port {}: the board has {} channels, robot {} needs {}",
                             options.path, m.info.channels, model.name(), m.n));
+  // The board's status comes every tick: freshness, drive_lost and link_timeout count in host
+  // periods, so the two must be one (to 1 %), and its silence stop must leave a few periods.
+  const double period_us = options.period * 1e6;
+  if (std::abs(m.info.tick_us - period_us) > 0.01 * period_us)
+    throw Error(
+        fmt::format("serial port {}: the board ticks every {} us, the control period is "
+                    "{} us (--control-rate): they must be one",
+                    options.path, m.info.tick_us, period_us));
+  if (m.info.host_timeout_ms * 1e-3 < 3 * options.period)
+    throw Error(
+        fmt::format("serial port {}: the board stops after {} ms without the host, less "
+                    "than three control periods ({} ms)",
+                    options.path, m.info.host_timeout_ms, 3e3 * options.period));
   m.state = SerialLinkState::Up;
   m.stats.reconnects = 0;  // the handshake is the first connection, not a reconnection
 }
@@ -473,7 +529,8 @@ BackendStatus SerialBackend::read(SensorReadings& r) noexcept {
   if (m.state == SerialLinkState::Closed) {
     if (++m.closed_cycles >= m.reopen_cycles) {
       m.closed_cycles = 0;
-      if (m.openPort().empty()) {
+      int err = 0;
+      if (m.openPort(err) == Impl::OpenFailure::None) {
         m.state = SerialLinkState::Handshaking;
         m.sendFrame(proto::kHello, nullptr, 0);
       }
@@ -501,7 +558,7 @@ BackendStatus SerialBackend::read(SensorReadings& r) noexcept {
     const double t = m.board.time;
     const double dt = t - m.sample_time;
     for (int i = 0; i < n; ++i) {
-      const double a = static_cast<double>(m.count[i]) * m.rad_per_count[i];
+      const double a = motorAngleFromCounts(m.model.cable(i).winch, m.count[i]);
       m.speed[i] = m.have_sample && dt > 0 ? (a - m.angle[i]) / dt : 0.0;
       m.angle[i] = a;
       m.current[i] = 1e-3 * m.st.current_ma[i];
@@ -579,7 +636,7 @@ BackendStatus SerialBackend::advance() noexcept {
   Impl& m = *impl_;
   if (!m.opt.clock) return BackendStatus::Ok;
   m.step(true);
-  return BackendStatus::Ok;
+  return m.opt.clock->plantFailed() ? BackendStatus::Failed : BackendStatus::Ok;
 }
 
 const SimulatorState* SerialBackend::trueState() const noexcept {

@@ -49,6 +49,7 @@ struct SimulatedSerialBoard::Impl {
   std::uniform_real_distribution<double> u{0.0, 1.0};
   double max_duty = 0.0, max_duty_stopped = 0.0;
   long boots = 0;
+  bool plant_failed = false;  // the plant's physics failed (non-finite)
   std::uint8_t out[4096];
 
   Impl(const RobotModel& m, SimulatedBackend& p) : model(m), plant(p) {}
@@ -160,7 +161,7 @@ struct SimulatedSerialBoard::Impl {
     }
     cmd.inhibit = !running;  // as the runtime's inhibit: the drives' faults act only when on
     plant.write(cmd);
-    plant.advance();
+    if (plant.advance() == BackendStatus::Failed) plant_failed = true;
     plant.read(sample);
     camera_new = sample.pose_valid;
     now_us += cfg.tick_us;
@@ -189,7 +190,12 @@ SimulatedSerialBoard::SimulatedSerialBoard(const RobotModel& model, SimulatedBac
                             std::strerror(errno)));
   m.dir = templ;
   m.link = m.dir + "/tty";
-  m.openPty();
+  try {
+    m.openPty();
+  } catch (...) {
+    ::rmdir(m.dir.c_str());  // the destructor does not run for a constructor that throws
+    throw;
+  }
   m.cmd.mode = DriveMode::Voltage;
   m.cmd.value.setZero(m.n);
   m.cmd.inhibit = false;
@@ -246,6 +252,11 @@ void SimulatedSerialBoard::mute(bool silent) noexcept {
 void SimulatedSerialBoard::unplug() noexcept {
   impl_->closePty();
 }
+void SimulatedSerialBoard::reboot() noexcept {
+  Impl& m = *impl_;
+  m.boot();  // a watchdog or brown-out reset: the port stays open
+  m.transmit();
+}
 void SimulatedSerialBoard::replug() {
   Impl& m = *impl_;
   m.closePty();
@@ -283,6 +294,9 @@ long SimulatedSerialBoard::rxErrors() const noexcept {
 }
 double SimulatedSerialBoard::time() const noexcept {
   return 1e-6 * impl_->now_us;
+}
+bool SimulatedSerialBoard::plantFailed() const noexcept {
+  return impl_->plant_failed;
 }
 long SimulatedSerialBoard::boots() const noexcept {
   return impl_->boots;

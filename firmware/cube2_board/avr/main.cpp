@@ -102,6 +102,19 @@ ISR(ADC_vect) {
 
 volatile uint16_t* const kOcr[12] = {&OCR1A, &OCR1B, &OCR1C, &OCR3A, &OCR3B, &OCR3C,
                                      &OCR4A, &OCR4B, &OCR4C, &OCR5A, &OCR5B, &OCR5C};
+volatile uint8_t* const kTccrA[4] = {&TCCR1A, &TCCR3A, &TCCR4A, &TCCR5A};
+
+/// Output j (kOcr's order) at compare value a. At 0 the pin leaves the timer for its PORT bit
+/// (low): in fast PWM a compare of 0 still gives a one-clock spike every period.
+void setOutput(uint8_t j, uint16_t a) {
+  volatile uint8_t& tccr = *kTccrA[j / 3];
+  const uint8_t com = static_cast<uint8_t>(_BV(7 - 2 * (j % 3)));  // COMnA1, COMnB1, COMnC1
+  *kOcr[j] = a;
+  if (a == 0)
+    tccr &= static_cast<uint8_t>(~com);
+  else
+    tccr |= com;
+}
 
 struct AvrHardware {
   int16_t level[cube2::kChannels] = {0, 0, 0, 0, 0, 0};
@@ -137,22 +150,29 @@ struct AvrHardware {
     for (uint8_t i = 0; i < cube2::kChannels; ++i) {
       level[i] = v[i];
       const uint16_t a = static_cast<uint16_t>(v[i] < 0 ? -v[i] : v[i]);
-      *kOcr[2 * i] = v[i] > 0 ? a : 0;      // IN1: wind in
-      *kOcr[2 * i + 1] = v[i] < 0 ? a : 0;  // IN2: pay out
+      setOutput(static_cast<uint8_t>(2 * i), v[i] > 0 ? a : 0);      // IN1: wind in
+      setOutput(static_cast<uint8_t>(2 * i + 1), v[i] < 0 ? a : 0);  // IN2: pay out
     }
-    if (core.state() == cube2::proto::kStateRunning)
+    // The LED while running; the bridge enables off in the safe state, a second path to the
+    // motors' stop besides the zero PWM (ready keeps them on: IN1 = IN2 low brakes the motors).
+    const uint8_t st = core.state();
+    if (st == cube2::proto::kStateRunning)
       PORTA |= _BV(PA7);
     else
       PORTA &= static_cast<uint8_t>(~_BV(PA7));
+    if (st == cube2::proto::kStateSafe)
+      PORTA &= static_cast<uint8_t>(~0x3Fu);
+    else
+      PORTA |= 0x3F;
   }
   void kickWatchdog() { wdt_reset(); }
 };
 
 void setupPwmTimer(volatile uint8_t& tccra, volatile uint8_t& tccrb, volatile uint16_t& icr,
                    uint16_t top) {
-  // Mode 14: fast PWM, TOP = ICRn (f = 16 MHz / (TOP + 1) = 20 kHz); A, B, C non-inverting
-  // (OCR 0: always low, OCR TOP: always high); no prescaler.
-  tccra = _BV(COM1A1) | _BV(COM1B1) | _BV(COM1C1) | _BV(WGM11);
+  // Mode 14: fast PWM, TOP = ICRn (f = 16 MHz / (TOP + 1) = 20 kHz), no prescaler; the
+  // outputs are connected (non-inverting) by setOutput when their duty is not 0.
+  tccra = _BV(WGM11);
   tccrb = _BV(WGM13) | _BV(WGM12) | _BV(CS10);
   icr = top;
 }
@@ -163,7 +183,7 @@ void setup(const cube2::BoardConfig& cfg) {
   setupPwmTimer(TCCR3A, TCCR3B, ICR3, cfg.pwm_top);
   setupPwmTimer(TCCR4A, TCCR4B, ICR4, cfg.pwm_top);
   setupPwmTimer(TCCR5A, TCCR5B, ICR5, cfg.pwm_top);
-  for (uint8_t i = 0; i < 12; ++i) *kOcr[i] = 0;
+  for (uint8_t i = 0; i < 12; ++i) setOutput(i, 0);
   DDRB |= _BV(PB5) | _BV(PB6) | _BV(PB7);
   DDRE |= _BV(PE3) | _BV(PE4) | _BV(PE5);
   DDRH |= _BV(PH3) | _BV(PH4) | _BV(PH5);

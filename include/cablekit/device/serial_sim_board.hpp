@@ -39,9 +39,15 @@ class SimulatedSerialBoard final : public SerialBoardClock {
   /// The slave's own name (/dev/pts/N) of the current pseudo-terminal.
   const std::string& ptyName() const noexcept;
 
+  /// SerialBoardClock: the board takes the host's bytes, a period passes, its answer is sent.
   std::uint64_t step(std::uint64_t host_bytes, bool pass_period) noexcept override;
+  /// The camera's frames of the plant (the PC's sensor).
   void hostSensors(SensorReadings& r) noexcept override;
+  /// True once the plant's physics failed.
+  bool plantFailed() const noexcept override;
+  /// The plant's true state.
   const SimulatorState* trueState() const noexcept override;
+  /// The plant's true tensions and wrenches.
   const SimulatorOutputs* trueOutputs() const noexcept override;
 
   // Link faults.
@@ -53,20 +59,28 @@ class SimulatedSerialBoard final : public SerialBoardClock {
   void unplug() noexcept;
   /// A new pseudo-terminal behind path(); the board restarts (power-on fault, counts from 0).
   void replug();
+  /// The board restarts with the port left open (a watchdog or brown-out reset): power-on
+  /// fault, counts from 0, heartbeats until the host says hello again.
+  void reboot() noexcept;
+  /// True while the pseudo-terminal is open.
   bool plugged() const noexcept;
 
   // What the board does.
   /// PWM level of channel ch (+-pwm_top) and its duty level / pwm_top.
   int pwmLevel(int ch) const noexcept;
+  /// Duty of channel ch: its level / pwm_top.
   double duty(int ch) const noexcept;
+  /// The PWM's TOP (levels +-pwmTop()).
   int pwmTop() const noexcept;
   int state() const noexcept;             ///< 1 safe, 2 ready, 3 running.
   std::uint16_t faults() const noexcept;  ///< Latched fault bits.
   /// Largest |duty| driven so far, and while the board was not running (must stay 0).
   double maxDuty() const noexcept;
+  /// Largest |duty| while the board was not running (must stay 0).
   double maxDutyWhileStopped() const noexcept;
   /// Frames the board dropped (its receiver's errors) and board time (s).
   long rxErrors() const noexcept;
+  /// Board time (s).
   double time() const noexcept;
   /// Times the board started (1, plus one per re-plug).
   long boots() const noexcept;
