@@ -7,6 +7,7 @@
 #include <algorithm>
 #include <atomic>
 #include <cmath>
+#include <deque>
 #include <fstream>
 #include <iostream>
 #include <map>
@@ -335,13 +336,20 @@ bool parseBusInjection(const std::string& text, const RobotModel& model, const R
 
 int cmdRun(const RunArgs& a) {
   const RobotModel model = loadRobot(a.robot);
-  // serial:PATH is CUBE^2's board on a port: wall-clock time, no simulated device to fault.
+  // serial:PATH is CUBE^2's board on a port, canopen:IFACE a real CAN bus: wall-clock time, no
+  // simulated device to fault.
   const bool serialPort = a.backend.rfind("serial:", 0) == 0 && a.backend != "serial:sim";
+  const bool canBus = a.backend.rfind("canopen:", 0) == 0 && a.backend != "canopen:virtual";
   if (a.backend == "serial:")
     throw Error("--backend serial:: give the port (serial:/dev/ttyACM0) or serial:sim");
   if (serialPort && !a.realtime)
     throw Error(fmt::format("--backend {}: a real port runs in wall-clock time: add --realtime",
                             a.backend));
+  if (canBus && a.backend.size() > 8 && !a.realtime)
+    throw Error(fmt::format(
+        "--backend {}: a real CAN bus runs in wall-clock time (SYNC, PDOs and heartbeats at the "
+        "control rate): add --realtime",
+        a.backend));
   if (serialPort && !a.inject.empty())
     throw Error("--inject: faults go into the simulated device (--backend sim or serial:sim)");
   const DeviceSpec& dev = model.device();
@@ -426,8 +434,7 @@ int cmdRun(const RunArgs& a) {
     if (!*file) throw Error(fmt::format("--script {}: cannot read the file", a.script));
     in = file.get();
   }
-  std::vector<Trajectory> exercises;  // alive for the whole run
-  exercises.reserve(64);
+  std::deque<Trajectory> exercises;  // alive for the whole run (a deque: their addresses stay)
   int lineNo = 0, nextId = 1;
   auto nextStep = [&](Step& s) -> bool {
     if (!in) return false;
@@ -523,11 +530,16 @@ int cmdRun(const RunArgs& a) {
   bool cycled = false;
   bool timedOut = false;
   std::string timeoutText;
+  bool diverged = false;
+  long divergedAt = -1;
   auto runCycle = [&](bool late) {
     CycleTiming timing;
     timing.late = late;
     rt.cycle(timing);
-    backend.advance();
+    if (backend.advance() == BackendStatus::Failed && !diverged) {
+      diverged = true;  // the simulated device's physics failed: nothing after it is a result
+      divergedAt = rt.cycles();
+    }
     last = rt.row();
     cycled = true;
     if (!a.out.empty()) appendRuntimeRow(last, record);
@@ -538,19 +550,14 @@ int cmdRun(const RunArgs& a) {
   JitterStatistics jitter;
   RealTimeSetup rtSetup;
   Step step;
-  auto execute = [&](const Step& s) {
-    if ((s.cmd == "repair" || s.cmd == "press_button" || s.cmd == "release_button") &&
-        !device.plant)
+  const auto acting = [](const Step& s) {  // steps that act on the simulated device
+    return s.cmd == "repair" || s.cmd == "press_button" || s.cmd == "release_button";
+  };
+  // A step checked and made the runtime's command (an exercise loaded and checked against the
+  // robot); both paths check every step the same way before it runs.
+  auto prepare = [&](const Step& s) -> HostCommand {
+    if (acting(s) && !device.plant)
       throw Error(fmt::format("{}:{}: {} needs a simulated device", scriptName, s.line, s.cmd));
-    if (s.cmd == "repair") {
-      for (int k = 0; k < kFaultKinds; ++k) device.plant->repair(static_cast<FaultKind>(k));
-      if (device.canopen) device.canopen->repairBus();
-      return;
-    }
-    if (s.cmd == "press_button" || s.cmd == "release_button") {
-      device.plant->pressEmergencyButton(s.cmd == "press_button");
-      return;
-    }
     HostCommand h = s.host;
     if (s.cmd == "exercise") {
       if (!s.controller.empty()) {
@@ -577,31 +584,49 @@ int cmdRun(const RunArgs& a) {
                                 s.line, s.exercise, model.name(), chk.failure()));
       h.exercise = &exercises.back();
     }
-    if (!rt.command(h)) throw Error("the runtime's command queue is full");
+    return h;
+  };
+  // Carries a prepared step out; false when the runtime's command queue is full.
+  auto apply = [&](const Step& s, const HostCommand& h) {
+    if (s.cmd == "repair") {
+      for (int k = 0; k < kFaultKinds; ++k) device.plant->repair(static_cast<FaultKind>(k));
+      if (device.canopen) device.canopen->repairBus();
+      return true;
+    }
+    if (s.cmd == "press_button" || s.cmd == "release_button") {
+      device.plant->pressEmergencyButton(s.cmd == "press_button");
+      return true;
+    }
+    return rt.command(h);
+  };
+  auto execute = [&](const Step& s) {
+    if (!apply(s, prepare(s))) throw Error("the runtime's command queue is full");
+  };
+  // A wait's condition: a state's name, or exercise_done (the exercise's last task completed,
+  // or the runtime left it).
+  auto reached = [&](const std::string& until) {
+    if (until != "exercise_done") return std::string(toString(rt.state())) == until;
+    return rt.task() < 0 ||
+           (rt.state() != DeviceState::TrajectoryControl &&
+            rt.state() != DeviceState::TaskCompleted) ||
+           (rt.state() == DeviceState::TaskCompleted && rt.task() + 1 >= rt.tasks());
   };
   const long waitLimit = maxCycles;
+  const auto going = [&] { return rt.cycles() < waitLimit && !diverged; };
   if (!a.realtime) {
     runCycle(false);  // switching on
     drain();
-    while (nextStep(step)) {
+    while (!diverged && nextStep(step)) {
       if (step.cmd == "wait") {
         if (step.until.empty()) {
           const long k = std::lround(step.wait / period);
-          for (long i = 0; i < k && rt.cycles() < waitLimit; ++i) runCycle(false), drain();
+          for (long i = 0; i < k && going(); ++i) runCycle(false), drain();
         } else {
           const long k = std::lround(step.timeout / period);
           long i = 0;
-          auto done = [&] {
-            return step.until == "exercise_done"
-                       ? rt.task() < 0 ||
-                             (rt.state() != DeviceState::TrajectoryControl &&
-                              rt.state() != DeviceState::TaskCompleted) ||
-                             (rt.state() == DeviceState::TaskCompleted &&
-                              rt.task() + 1 >= rt.tasks())
-                       : std::string(toString(rt.state())) == step.until;
-          };
-          while (!done() && i < k && rt.cycles() < waitLimit) runCycle(false), drain(), ++i;
-          if (!done()) {
+          auto done = [&] { return reached(step.until); };
+          while (!done() && i < k && going()) runCycle(false), drain(), ++i;
+          if (!done() && !diverged) {
             timedOut = true;
             timeoutText = fmt::format("{}:{}: {} not reached within {} s (state {})", scriptName,
                                       step.line, step.until, step.timeout, toString(rt.state()));
@@ -615,16 +640,16 @@ int cmdRun(const RunArgs& a) {
         drain();
       }
     }
-    for (int i = 0; i < 10; ++i) runCycle(false), drain();
+    for (int i = 0; i < 10 && !diverged; ++i) runCycle(false), drain();
   } else {
     // Wall-clock time: the loop thread runs the cycles; the steps are fed between them.
     std::vector<Step> steps;
-    while (nextStep(step)) steps.push_back(step);
-    for (const Step& s : steps)
-      if (s.cmd == "exercise") {
-        exercises.push_back(loadTrajectory(s.exercise));
-      }
-    size_t next = 0, exerciseUsed = 0;
+    std::vector<HostCommand> commands;  // prepared before the first cycle
+    while (nextStep(step)) {
+      steps.push_back(step);
+      commands.push_back(step.cmd == "wait" ? HostCommand{} : prepare(step));
+    }
+    size_t next = 0;
     long waitUntil = 0, waitFrom = -1;
     RealTimeOptions o;
     o.period = period;
@@ -636,8 +661,7 @@ int cmdRun(const RunArgs& a) {
           while (next < steps.size()) {
             const Step& s = steps[next];
             if (s.cmd == "wait") {
-              if (!s.until.empty() && std::string(toString(rt.state())) != s.until &&
-                  s.until != "exercise_done") {
+              if (!s.until.empty() && !reached(s.until)) {
                 if (waitFrom < 0) waitFrom = rt.cycles();
                 if (rt.cycles() - waitFrom > std::lround(s.timeout / period)) {
                   timedOut = true;
@@ -646,26 +670,18 @@ int cmdRun(const RunArgs& a) {
                                   s.line, s.until, s.timeout, toString(rt.state()));
                   return false;
                 }
-                return rt.cycles() < waitLimit;
+                return going();
               }
               waitFrom = -1;
               waitUntil = rt.cycles() + std::lround(s.wait / period);
               ++next;
               return true;
             }
-            HostCommand h = s.host;
-            if (s.cmd == "exercise") h.exercise = &exercises[exerciseUsed++];
-            if (s.cmd == "repair" && device.plant) {
-              for (int k = 0; k < kFaultKinds; ++k) device.plant->repair(static_cast<FaultKind>(k));
-              if (device.canopen) device.canopen->repairBus();
-            } else if ((s.cmd == "press_button" || s.cmd == "release_button") && device.plant) {
-              device.plant->pressEmergencyButton(s.cmd == "press_button");
-            } else if (s.cmd != "repair" && s.cmd != "press_button" && s.cmd != "release_button") {
-              rt.command(h);
-            }
+            if (!apply(s, commands[next])) break;  // the queue is full: again next cycle
             ++next;
+            return true;  // one command a cycle: the next wait sees the state it made
           }
-          return rt.cycles() < waitUntil + 10;
+          return rt.cycles() < waitUntil + 10 && !diverged;
         },
         rtSetup);
     drain();
@@ -730,7 +746,7 @@ int cmdRun(const RunArgs& a) {
   // A run that ends in emergency did not end well, even where the stop was the expected answer
   // to an injected fault ("injected_detected" says whether every injection was seen).
   const bool stopped = rt.state() == DeviceState::Emergency;
-  const bool ok = !timedOut && !unexpected && !missed && !stopped;
+  const bool ok = !timedOut && !unexpected && !missed && !stopped && !diverged;
   if (a.json) {
     printLine({{"summary",
                 {{"state", toString(rt.state())},
@@ -747,6 +763,7 @@ int cmdRun(const RunArgs& a) {
                  {"jitter", jit},
                  {"injected_detected", !missed},
                  {"ended_in_emergency", stopped},
+                 {"simulation_failed", diverged},
                  {"serial", serialSummary()},
                  {"ok", ok}}}});
   } else {
@@ -775,6 +792,11 @@ int cmdRun(const RunArgs& a) {
                  serial->stats().resyncs);
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
     if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
+    if (diverged)
+      fmt::print(
+          "NOT OK: the simulated device's physics failed at cycle {} (a non-finite state); "
+          "the run stopped there\n",
+          divergedAt);
     if (!a.out.empty()) fmt::print("wrote {}.csv\n", a.out);
   }
   if (timedOut && a.json) std::cerr << "cablekit: " << timeoutText << "\n";

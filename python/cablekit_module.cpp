@@ -394,6 +394,9 @@ void setField(SimulationOptions& o, const py::handle& v) {
     o.*Field = Vec2(xy[0], xy[1]);
   } else if constexpr (std::is_same_v<T, BlockVector>) {
     const auto b = v.cast<std::vector<double>>();
+    if (b.size() > static_cast<size_t>(kMaxCables))
+      throw Error("takes at most " + std::to_string(kMaxCables) + " block coordinates, got " +
+                  std::to_string(b.size()));
     o.*Field = Eigen::Map<const Eigen::VectorXd>(b.data(), static_cast<Eigen::Index>(b.size()));
   } else if constexpr (std::is_same_v<T, double>) {
     o.*Field = v.is_none() ? SimulationOptions::kUnset : v.cast<double>();

@@ -18,20 +18,15 @@
 #include "cablekit/statics/tension_distribution.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cli_run.hpp"
+#include "runtime_rig.hpp"
 
 namespace cablekit {
 namespace {
 
 using S = DeviceState;
 
-CableVector restAt(const RobotModel& m, const Pose& x) {
-  CableVector f;
-  restTensions(m, x, m.planeTilt(), m.device().limits.f_min, m.device().limits.f_max, f);
-  return f;
-}
-
 /// A runtime on one backend with the simulated person acting on its plant.
-struct Device {
+struct Device : test::RigLoop {
   Device(const RobotModel& m, bool canopen, std::uint64_t seed = 1)
       : model(m), options(runtimeDefaults(m)), person(m) {
     SimulatedBackendOptions so = simulatedDeviceOptions(m, options);
@@ -39,66 +34,38 @@ struct Device {
     if (canopen) {
       CanopenBackendOptions co;
       co.plant = so;
-      can = std::make_unique<CanopenBackend>(m, co, m.home(), restAt(m, m.home()));
+      can = std::make_unique<CanopenBackend>(m, co, m.home(), test::restTensions(m, m.home()));
       can->start();
       plant = can->plant();
       backend = can.get();
     } else {
-      sim = std::make_unique<SimulatedBackend>(m, so, m.home(), restAt(m, m.home()));
+      sim = std::make_unique<SimulatedBackend>(m, so, m.home(), test::restTensions(m, m.home()));
       plant = sim.get();
       backend = sim.get();
     }
     runtime = std::make_unique<Runtime>(m, *backend, options);
+    loop_model = &model;
+    loop_runtime = runtime.get();
+    loop_drive = backend;
+    loop_plant = plant;
+    loop_person = &person;
   }
-  void run(long n) {
-    for (long k = 0; k < n; ++k) {
-      runtime->cycle();
-      backend->advance();
-      person.observe(*runtime, *plant);
-      RuntimeEvent e;
-      while (runtime->nextEvent(e)) {
-        if (e.kind == RuntimeEvent::Kind::Fault) faults.push_back(e.fault);
-      }
-      const int task = runtime->task();
-      if (runtime->state() == S::TrajectoryControl && task >= 0 &&
-          task < static_cast<int>(targets.size())) {
-        // Distance of the true end-effector from the task's straight path, the tunnel's axis.
-        const Vec2 x = backend->trueState()->pose.head(2);
-        const Vec2 a = task == 0 ? Vec2(model.home().head(2)) : targets[task - 1].head(2);
-        const Vec2 b = targets[task].head(2);
-        const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-        const double e = (x - (a + u * (b - a))).norm();
-        sum2 += e * e;
-        worst = std::max(worst, e);
-        ++tracked;
-      }
-      max_tension = std::max(max_tension, runtime->row().commanded.maxCoeff());
+  /// Distance of the true end-effector from the task's straight path (the tunnel's axis), and
+  /// the largest commanded tension.
+  void measure() override {
+    const int task = runtime->task();
+    if (runtime->state() == S::TrajectoryControl && task >= 0 &&
+        task < static_cast<int>(targets.size())) {
+      const Vec2 x = backend->trueState()->pose.head(2);
+      const Vec2 a = task == 0 ? Vec2(model.home().head(2)) : targets[task - 1].head(2);
+      const Vec2 b = targets[task].head(2);
+      const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+      const double e = (x - (a + u * (b - a))).norm();
+      sum2 += e * e;
+      worst = std::max(worst, e);
+      ++tracked;
     }
-  }
-  void wait(double t) { run(std::lround(t / backend->period())); }
-  bool until(S s, double timeout) {
-    const long n = std::lround(timeout / backend->period());
-    for (long k = 0; k < n && runtime->state() != s; ++k) run(1);
-    return runtime->state() == s;
-  }
-  void send(DeviceEvent e, const Trajectory* exercise = nullptr) {
-    HostCommand c;
-    c.event = e;
-    c.exercise = exercise;
-    c.id = ++id;
-    runtime->command(c);
-    run(1);
-  }
-  /// data/therapies/sophia3_polygon.jsonl up to the exercise.
-  bool calibrate() {
-    run(1);
-    send(DeviceEvent::Enable);
-    if (!until(S::WaitingForCalibrationOk, 60)) return false;
-    wait(3);
-    send(DeviceEvent::CalibrationOk);
-    wait(0.5);
-    send(DeviceEvent::Released);
-    return until(S::WaitingForCommands, 10);
+    max_tension = std::max(max_tension, runtime->row().commanded.maxCoeff());
   }
   double rms() const { return tracked ? std::sqrt(sum2 / tracked) : 0.0; }
 
@@ -110,11 +77,9 @@ struct Device {
   DriveBackend* backend = nullptr;
   std::unique_ptr<Runtime> runtime;
   SimulatedPerson person;
-  std::vector<FaultEvent> faults;
   std::vector<Pose> targets;  ///< The exercise's rest points (its tasks' targets).
   double sum2 = 0.0, worst = 0.0, max_tension = 0.0;
   long tracked = 0;
-  int id = 0;
 };
 
 /// A master (id 1) and one drive (node 10) on a virtual bus, with a port that hears every frame.
@@ -251,7 +216,7 @@ TEST_F(CanopenBackendTest, DrivesAreTheThesisNodesAndModes) {
 TEST_F(CanopenBackendTest, StartUpConfiguresEveryDriveOverSdo) {
   CanopenBackendOptions co;
   co.plant = simulatedDeviceOptions(*model_, runtimeDefaults(*model_));
-  CanopenBackend b(*model_, co, model_->home(), restAt(*model_, model_->home()));
+  CanopenBackend b(*model_, co, model_->home(), test::restTensions(*model_, model_->home()));
   b.start();
   for (int k = 0; k < 4; ++k) {
     const SimulatedCia402Drive& s = *b.slave(k);
@@ -281,7 +246,7 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
     Device d(*model_, c == 1);
     d.targets = exerciseTargets(polygon);
     ASSERT_TRUE(d.calibrate()) << (c ? "canopen" : "sim") << " in " << toString(d.runtime->state());
-    d.send(DeviceEvent::StartTask, &polygon);
+    d.send(DeviceEvent::StartTask, {}, &polygon);
     for (int k = 0; k < 60000 && !(d.runtime->state() == S::TaskCompleted &&
                                    d.runtime->task() + 1 >= d.runtime->tasks());
          ++k)
@@ -291,8 +256,8 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
     final[c] = d.runtime->state();
     rms[c] = d.rms();
     worst[c] = d.worst;
-    EXPECT_TRUE(d.faults.empty()) << (c ? "canopen" : "sim") << ": "
-                                  << toString(d.faults.front().kind);
+    EXPECT_TRUE(d.faults().empty())
+        << (c ? "canopen" : "sim") << ": " << toString(d.faults().front().fault.kind);
     EXPECT_LE(d.max_tension, model_->device().limits.f_max.maxCoeff());
     std::printf(
         "%s: final state %s, distance from the tasks' paths rms %.3f mm, max %.3f mm "
@@ -331,9 +296,9 @@ TEST_F(CanopenBackendTest, TransportFaultsAreDetectedInhibitedAndRestored) {
     d.can->inject(f);
     const long injected = d.runtime->cycles() + std::lround(0.1 / d.backend->period());
     ASSERT_TRUE(d.until(S::Emergency, 1.0));
-    ASSERT_FALSE(d.faults.empty());
-    EXPECT_EQ(d.faults.front().kind, FaultKind::DriveLost);
-    const long delay = d.faults.front().cycle - injected;
+    ASSERT_FALSE(d.faults().empty());
+    EXPECT_EQ(d.faults().front().fault.kind, FaultKind::DriveLost);
+    const long delay = d.faults().front().fault.cycle - injected;
     std::printf("%-14s drive_lost after %ld cycles (%.0f ms), bound %ld\n", toString(fc.kind),
                 delay, delay * d.backend->period() * 1e3, fc.bound);
     EXPECT_LE(delay, fc.bound);
@@ -376,10 +341,10 @@ TEST_F(CanopenBackendTest, ADriveFaultStopsTheDeviceAndStaysOffUntilRepaired) {
   d.can->slave(2)->setFault(0x2310, true);  // over-current in the lower drive: EMCY, fault
   const long at = d.runtime->cycles();
   ASSERT_TRUE(d.until(S::Emergency, 0.1));
-  ASSERT_FALSE(d.faults.empty());
-  EXPECT_EQ(d.faults.front().kind, FaultKind::DriveLost);
-  EXPECT_EQ(d.faults.front().cable, 2);
-  EXPECT_LE(d.faults.front().cycle - at, 4);
+  ASSERT_FALSE(d.faults().empty());
+  EXPECT_EQ(d.faults().front().fault.kind, FaultKind::DriveLost);
+  EXPECT_EQ(d.faults().front().fault.cable, 2);
+  EXPECT_LE(d.faults().front().fault.cycle - at, 4);
   EXPECT_EQ(d.can->status().last_emcy, 0x2310);
   EXPECT_EQ(d.can->status().last_emcy_node, 30);
   // The cause still there: the fault is not reset, start is refused, the drive stays off.
@@ -408,14 +373,14 @@ TEST_F(CanopenBackendTest, ShortFrameLossIsTolerated) {
   d.can->inject(f);
   d.wait(0.5);
   EXPECT_EQ(d.runtime->state(), S::WaitingForCommands);
-  EXPECT_TRUE(d.faults.empty());
+  EXPECT_TRUE(d.faults().empty());
 }
 
 TEST_F(CanopenBackendTest, SocketCanWithoutTheInterfaceFailsNamingIt) {
   CanopenBackendOptions co;
   co.transport = "can0";
   try {
-    CanopenBackend b(*model_, co, model_->home(), restAt(*model_, model_->home()));
+    CanopenBackend b(*model_, co, model_->home(), test::restTensions(*model_, model_->home()));
     b.start();
     GTEST_SKIP() << "this machine has a CAN interface can0";
   } catch (const Error& e) {
@@ -456,7 +421,12 @@ TEST_F(CanopenBackendTest, RunCommandTakesTheCanopenBackends) {
   EXPECT_NE(f.out.find("\"fault\":\"drive_lost\""), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("\"injected_detected\":true"), std::string::npos) << f.out;
   EXPECT_NE(f.out.find("\"state\":\"waiting_for_calibration_ok\""), std::string::npos) << f.out;
-  const test::CliRun can0 = test::run("run sophia3 --backend canopen:can0 --script " + script);
+  // A real bus runs in wall-clock time only; on this machine (no CAN) it then names the interface.
+  const test::CliRun sim = test::run("run sophia3 --backend canopen:can0 --script " + script);
+  EXPECT_EQ(sim.status, 2) << sim.out;
+  EXPECT_NE(sim.out.find("add --realtime"), std::string::npos) << sim.out;
+  const test::CliRun can0 =
+      test::run("run sophia3 --backend canopen:can0 --realtime --script " + script);
   EXPECT_EQ(can0.status, 2) << can0.out;
   EXPECT_NE(can0.out.find("'can0'"), std::string::npos) << can0.out;
 }

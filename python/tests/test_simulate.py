@@ -1,5 +1,8 @@
-# cablekit.simulate against `cablekit simulate --json`, the command's independent run of the same
-# robot, exercise and controller (apps/cmd_simulate.cpp), and its errors.
+# cablekit.simulate against `cablekit simulate --json` of the same robot, exercise and controller,
+# and its errors. Both run the library's simulateExercise, so these are tests of the binding (every
+# keyword reaches the same option as the command's flag, the arrays are the record), not of the
+# physics: the simulator and the controllers are checked against independent numbers in the C++
+# tests (tests/test_simulator*.cpp, test_control_*.cpp, test_simulation.cpp).
 import json
 import os
 import subprocess
@@ -207,6 +210,8 @@ def test_errors_carry_the_libraries_messages(ennaiem):
     raises("^track_blocks: robot ennaiem has no moving blocks", ennaiem, "ennaiem_figure8",
            track_blocks=True)
     raises("^exercise: required for controller joint", ennaiem)
+    raises("^blocks: takes at most 12 block coordinates, got 20", cablekit.Robot("sophia3"),
+           "polygon_sophia3", blocks=[0.0] * 20)
     raises("^start: needs \\(x, y\\) in m", cablekit.Robot("sophia3"), controller="tunnel",
            start=(0.1, 0.2, 0.3))
     with pytest.raises(TypeError, match="unknown keyword argument 'bandwith'"):

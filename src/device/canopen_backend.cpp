@@ -347,7 +347,7 @@ void CanopenBackend::busStep() noexcept {
       if (spec_[k].axis < model_.numCables() && motors_[k]->on()) staged_.inhibit = false;
     staged_.watchdog = !staged_.watchdog;
     plant_->write(staged_);
-    plant_->advance();
+    if (plant_->advance() == BackendStatus::Failed) plant_failed_ = true;
     plant_->read(sample_);
   }
   bus_->tick();  // RPDOs and SYNC reach the drives
@@ -600,7 +600,7 @@ BackendStatus CanopenBackend::advance() noexcept {
   if (!bus_) return BackendStatus::Ok;
   busStep();
   now_ += period_us_;
-  return BackendStatus::Ok;
+  return plant_failed_ ? BackendStatus::Failed : BackendStatus::Ok;  // the simulated physics
 }
 
 }  // namespace cablekit

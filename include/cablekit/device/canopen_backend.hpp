@@ -116,8 +116,11 @@ class CanopenBackend final : public DriveBackend {
   void repairBus() noexcept;
   /// The drives as configured, the bus's view of them.
   const std::vector<CanopenDriveSpec>& drives() const noexcept { return spec_; }
+  /// What the backend last saw of the bus and the drives.
   const CanopenBackendStatus& status() const noexcept { return status_; }
+  /// The CiA 402 state of drive k as the master reads it.
   Cia402State driveState(int k) const noexcept { return drive_[static_cast<size_t>(k)]->state(); }
+  /// The CANopen master (its nodes, counters, SDO traffic).
   const CanopenMaster& master() const noexcept { return *master_; }
   /// canopen:virtual: the simulated drive k (its faults: SimulatedCia402Drive::setFault).
   const SimulatedCia402Drive* slave(int k) const noexcept;
@@ -153,6 +156,7 @@ class CanopenBackend final : public DriveBackend {
   DriveCommand staged_;    // what the drives' power stages apply to the plant
   SensorReadings sample_;  // the plant's sample the drives read at the last SYNC
   bool plant_running_ = false;
+  bool plant_failed_ = false;  // the simulated device's physics failed (non-finite)
   std::vector<BusFaultInjection> pending_;
   // The cyclic exchange.
   SensorReadings last_;
