@@ -43,6 +43,8 @@ find_package(Threads REQUIRED)
 find_package(pagmo 2.18 REQUIRED)
 # tinyxml2 (Debian libtinyxml2-dev): the CASPR and WireX importers.
 find_package(tinyxml2 REQUIRED)
+# SQLite 3 (Debian libsqlite3-dev, CMake's FindSQLite3): the session log (docs/log.md).
+find_package(SQLite3 REQUIRED)
 # OpenCV 4.6 (Debian libopencv-dev, libopencv-contrib-dev for ArUco): the vision pose source.
 find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
 set(CABLEKIT_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)

@@ -6,7 +6,7 @@ add_library(cablekit::cablekit ALIAS cablekit)
 target_include_directories(cablekit PUBLIC
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/include>
   $<INSTALL_INTERFACE:${CMAKE_INSTALL_INCLUDEDIR}>)
-target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp tinyxml2::tinyxml2 fmt::fmt
+target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yaml-cpp tinyxml2::tinyxml2 fmt::fmt SQLite::SQLite3
                       ${CABLEKIT_OPENCV_LIBS} $<BUILD_INTERFACE:cablekit_warnings>)
 # CUBE^2's board protocol and firmware core (header-only, firmware/): the serial backend and the
 # simulated board (device/serial_*.cpp) compile them in.

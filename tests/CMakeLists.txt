@@ -47,6 +47,8 @@ else()
                              CABLEKIT_SIMAVR_MISSING="simavr (simavr/sim_avr.h, libsimavr) was not found")
 endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
+# The session-log tests read the files with SQLite itself (tests/test_log_store.cpp).
+target_link_libraries(cablekit_tests PRIVATE SQLite::SQLite3)
 include(GoogleTest)
 if(CABLEKIT_SANITIZE)
   # simavr 1.6's avr_terminate leaves its IRQ tables and the ELF symbol table allocated; the
@@ -67,7 +69,7 @@ add_executable(cablekit_alloc_tests alloc/test_no_heap.cpp ${CABLEKIT_LIB_SOURCE
 target_include_directories(cablekit_alloc_tests PRIVATE ${PROJECT_SOURCE_DIR}/include
   ${PROJECT_SOURCE_DIR}/firmware/common ${PROJECT_SOURCE_DIR}/firmware/cube2_board
   ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
-target_link_libraries(cablekit_alloc_tests PRIVATE Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2 fmt::fmt GTest::gtest GTest::gtest_main
+target_link_libraries(cablekit_alloc_tests PRIVATE Eigen3::Eigen Threads::Threads yaml-cpp tinyxml2::tinyxml2 fmt::fmt SQLite::SQLite3 GTest::gtest GTest::gtest_main
                       ${CABLEKIT_OPENCV_LIBS} cablekit_warnings)
 target_compile_definitions(cablekit_alloc_tests PRIVATE EIGEN_RUNTIME_NO_MALLOC
   CABLEKIT_TEST_DATA_DIR="${CMAKE_CURRENT_SOURCE_DIR}"

@@ -20,7 +20,7 @@ namespace {
 /// top-level headers (types.hpp, error.hpp) are below every layer; cablekit.hpp is exempt.
 const std::vector<std::string> kLayers = {"model",   "kinematics", "trajectory", "statics",
                                           "indices", "workspace",  "dynamics",   "design",
-                                          "control", "session",    "device"};
+                                          "control", "session",    "device",     "log"};
 
 constexpr int kBelowAll = -1;  // rank of the top-level headers
 const fs::path kUmbrella = fs::path("include") / "cablekit" / "cablekit.hpp";

@@ -50,6 +50,7 @@
 #include "cablekit/model/import.hpp"
 #include "cablekit/model/load.hpp"
 #include "cablekit/model/robot_model.hpp"
+#include "cablekit/log/store.hpp"
 #include "cablekit/model/write.hpp"
 #include "cablekit/session/backend.hpp"
 #include "cablekit/session/faults.hpp"
