@@ -28,6 +28,7 @@
 #include "cablekit/device/simulated_person.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/inverse.hpp"
+#include "cablekit/log/session_log.hpp"
 #include "cablekit/model/load.hpp"
 #include "cablekit/statics/exercise_check.hpp"
 #include "cablekit/statics/tension_distribution.hpp"
@@ -63,7 +64,10 @@ struct RunArgs {
   std::string start_mm;         ///< Start pose of the simulated device (mm, deg); empty: home.
   double encoder_offset = 0.5;  ///< Power-up encoder offsets: +- turns.
   unsigned seed = 1;
-  double max_time = 600.0;  ///< Simulated time after which the run stops (s).
+  double max_time = 600.0;     ///< Simulated time after which the run stops (s).
+  std::string db;              ///< Session log (docs/log.md); empty: none.
+  std::string patient;         ///< The log's patient (with db).
+  double sample_rate = 100.0;  ///< The log's samples (Hz).
 };
 
 /// One step of the script: a host command, a wait, or a simulated person's action.
@@ -413,6 +417,22 @@ int cmdRun(const RunArgs& a) {
   if (device.canopen) device.canopen->start();
   DriveBackend& backend = *device.drives;
   Runtime rt(model, backend, ro);
+  // --db: the session log (docs/log.md): events as they come, samples at --sample-rate.
+  std::unique_ptr<SessionLog> log;
+  if (!a.db.empty()) {
+    SessionLogSetup ls;
+    ls.db = a.db;
+    ls.patient = a.patient;
+    ls.robot = model.name();
+    ls.prescription.exercise = a.script.empty() ? "" : a.script;
+    ls.prescription.controller = ctlName;
+    ls.prescription.mode = "script";
+    ls.prescription.sample_rate = a.sample_rate;
+    ls.control_rate = dev.control_rate;
+    log = std::make_unique<SessionLog>(ls);
+  } else if (!a.patient.empty()) {
+    throw Error("--patient: needs --db FILE, the session log to keep the session in");
+  }
 
   // Script.
   std::unique_ptr<std::istream> file;
@@ -451,6 +471,7 @@ int cmdRun(const RunArgs& a) {
   std::map<int, long> firstDetection;  // fault kind -> cycle
   bool unexpected = false;
   auto print = [&](const RuntimeEvent& e) {
+    if (log) log->writer().event(toLogEvent(e));
     switch (e.kind) {
       case RuntimeEvent::Kind::Transition:
         if (a.json)
@@ -531,6 +552,7 @@ int cmdRun(const RunArgs& a) {
     last = rt.row();
     cycled = true;
     if (!a.out.empty()) appendRuntimeRow(last, record);
+    if (log) log->writer().sample(toLogSample(rt));
     if (device.plant) person.observe(rt, *device.plant);
   };
 
@@ -731,6 +753,23 @@ int cmdRun(const RunArgs& a) {
   // to an injected fault ("injected_detected" says whether every injection was seen).
   const bool stopped = rt.state() == DeviceState::Emergency;
   const bool ok = !timedOut && !unexpected && !missed && !stopped;
+  json logged = nullptr;
+  if (log) {
+    const SessionWriterCounters c =
+        log->finish(stopped ? SessionState::Faulted : SessionState::Completed,
+                    {{"cycles", static_cast<double>(rt.cycles()), "cycles"},
+                     {"duration", cycled ? last.time : 0.0, "s"},
+                     {"max_commanded_tension", rt.maxCommandedTension(), "N"},
+                     {"braked_cycles", static_cast<double>(rt.brakedCycles()), "cycles"},
+                     {"estimate_error", estErr, "m"},
+                     {"dropped_events", static_cast<double>(rt.droppedEvents()), "events"},
+                     {"ok", ok ? 1.0 : 0.0, "bool"}});
+    logged = {{"db", log->path()},
+              {"session", log->session()},
+              {"samples", c.written},
+              {"samples_dropped", c.dropped},
+              {"events", c.events}};
+  }
   if (a.json) {
     printLine({{"summary",
                 {{"state", toString(rt.state())},
@@ -748,6 +787,7 @@ int cmdRun(const RunArgs& a) {
                  {"injected_detected", !missed},
                  {"ended_in_emergency", stopped},
                  {"serial", serialSummary()},
+                 {"log", logged},
                  {"ok", ok}}}});
   } else {
     fmt::print("run {}: {} cycles ({:.3f} s), final state {}, {} controller\n", model.name(),
@@ -776,6 +816,10 @@ int cmdRun(const RunArgs& a) {
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
     if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
     if (!a.out.empty()) fmt::print("wrote {}.csv\n", a.out);
+    if (log)
+      fmt::print("logged session {} in {}: {} samples ({} dropped), {} events\n", log->session(),
+                 log->path(), logged["samples"].get<long>(), logged["samples_dropped"].get<long>(),
+                 logged["events"].get<long>());
   }
   if (timedOut && a.json) std::cerr << "cablekit: " << timeoutText << "\n";
   return ok ? 0 : 1;
@@ -812,6 +856,11 @@ void addRunCommands(CLI::App& app, int& rc) {
       ->capture_default_str();
   c->add_option("--seed", a->seed, "seed of the simulated device")->capture_default_str();
   c->add_option("--max-time", a->max_time, "stop the run after this simulated time (s)")
+      ->capture_default_str();
+  c->add_option("--db", a->db, "log the session in this SQLite file (docs/log.md)");
+  c->add_option("--patient", a->patient, "the log's patient (found or added by name; with --db)");
+  c->add_option("--sample-rate", a->sample_rate,
+                "the log's samples per second (Hz; the control rate keeps every cycle)")
       ->capture_default_str();
   c->callback([a, &rc] { rc = cmdRun(*a); });
 }

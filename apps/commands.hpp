@@ -28,5 +28,7 @@ void addImportCommands(CLI::App& app, int& rc);
 void addDrawCommands(CLI::App& app, int& rc);
 /// vision locate, render, calibrate, boards, sweep (cmd_vision.cpp).
 void addVisionCommands(CLI::App& app, int& rc);
+/// log list, show, export (cmd_log.cpp).
+void addLogCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

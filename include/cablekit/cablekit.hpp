@@ -45,6 +45,7 @@
 #include "cablekit/kinematics/forward.hpp"
 #include "cablekit/kinematics/inverse.hpp"
 #include "cablekit/kinematics/winch_map.hpp"
+#include "cablekit/log/session_log.hpp"
 #include "cablekit/log/store.hpp"
 #include "cablekit/log/writer.hpp"
 #include "cablekit/model/device.hpp"
