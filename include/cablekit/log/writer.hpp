@@ -40,6 +40,8 @@ struct SessionWriterCounters {
 };
 
 /// Samples and events of one session on their way to a store; starts its thread on construction.
+/// sample() is called from one thread (the control loop), event() from one thread (it may be
+/// another); each queue has one producer.
 class SessionWriter {
  public:
   static constexpr std::size_t kSampleSlots = 8192;  ///< Sample queue (8 s at 1 kHz).
