@@ -47,6 +47,8 @@ else()
                              "CABLEKIT_SIMAVR_MISSING=\"simavr (simavr/sim_avr.h, libsimavr) was not found\"")
 endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
+# The session-log tests read the files with SQLite itself (tests/test_log_store.cpp).
+target_link_libraries(cablekit_tests PRIVATE SQLite::SQLite3)
 include(GoogleTest)
 if(CABLEKIT_SANITIZE)
   # simavr 1.6's avr_terminate leaves its IRQ tables and the ELF symbol table allocated; the
