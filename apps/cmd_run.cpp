@@ -26,6 +26,7 @@
 #include "cablekit/device/serial_backend.hpp"
 #include "cablekit/device/serial_sim_board.hpp"
 #include "cablekit/device/simulated_person.hpp"
+#include "cablekit/device/vision_pose_source.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/inverse.hpp"
 #include "cablekit/model/load.hpp"
@@ -63,7 +64,8 @@ struct RunArgs {
   std::string start_mm;         ///< Start pose of the simulated device (mm, deg); empty: home.
   double encoder_offset = 0.5;  ///< Power-up encoder offsets: +- turns.
   unsigned seed = 1;
-  double max_time = 600.0;  ///< Simulated time after which the run stops (s).
+  double max_time = 600.0;            ///< Simulated time after which the run stops (s).
+  std::string pose_source = "noisy";  ///< The simulated pose source: noisy or vision.
 };
 
 /// One step of the script: a host command, a wait, or a simulated person's action.
@@ -392,6 +394,14 @@ int cmdRun(const RunArgs& a) {
   so.seed = a.seed;
   if (!(std::isfinite(a.encoder_offset) && a.encoder_offset >= 0))
     throw Error(fmt::format("--encoder-offset {}: must be >= 0 (turns)", a.encoder_offset));
+  std::unique_ptr<VisionPoseSource> vision;  // the camera in the loop (docs/vision.md)
+  if (a.pose_source == "vision") {
+    vision = std::make_unique<VisionPoseSource>(model);
+    so.pose_source = PoseSourceKind::Vision;
+    so.vision = vision.get();
+  } else if (a.pose_source != "noisy") {
+    throw Error(fmt::format("--pose-source {}: expected noisy or vision", a.pose_source));
+  }
   RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start),
                                    {period, ro.controller.dc_motor});
   std::vector<FaultInjection> injections;
@@ -811,6 +821,10 @@ void addRunCommands(CLI::App& app, int& rc) {
                 "simulated encoders: random zero offsets at power-up within +- this many turns")
       ->capture_default_str();
   c->add_option("--seed", a->seed, "seed of the simulated device")->capture_default_str();
+  c->add_option("--pose-source", a->pose_source,
+                "the simulated device's pose source: noisy (the true pose plus pose_noise) or "
+                "vision (frames rendered through cube2_webcam and located, docs/vision.md)")
+      ->capture_default_str();
   c->add_option("--max-time", a->max_time, "stop the run after this simulated time (s)")
       ->capture_default_str();
   c->callback([a, &rc] { rc = cmdRun(*a); });

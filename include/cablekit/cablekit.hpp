@@ -31,6 +31,7 @@
 #include "cablekit/device/socketcan.hpp"
 #include "cablekit/device/state_machine.hpp"
 #include "cablekit/device/vision.hpp"
+#include "cablekit/device/vision_pose_source.hpp"
 #include "cablekit/dynamics/hand.hpp"
 #include "cablekit/dynamics/measures.hpp"
 #include "cablekit/dynamics/platform.hpp"

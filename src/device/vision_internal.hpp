@@ -20,4 +20,9 @@ inline std::array<Vec3, 4> markerCorners(double size) {
 /// cablekit::Error listing the names.
 cv::Ptr<cv::aruco::Dictionary> arucoDictionary(const std::string& name);
 
+/// True for the identity transform (a marker mount left unset).
+inline bool isIdentity(const RigidTransform& t) {
+  return t.translation.isZero(0) && t.rotation.isIdentity(0);
+}
+
 }  // namespace cablekit::detail

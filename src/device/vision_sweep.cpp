@@ -9,6 +9,7 @@
 
 #include "cablekit/device/vision.hpp"
 #include "cablekit/error.hpp"
+#include "vision_internal.hpp"
 
 namespace cablekit {
 
@@ -33,10 +34,6 @@ double cornerError(const MarkerDetection& d, const RenderTruth& t, std::vector<d
     m = std::max(m, e);
   }
   return m;
-}
-
-bool isIdentity(const RigidTransform& t) {
-  return t.translation.isZero(0) && t.rotation.isIdentity(0);
 }
 
 }  // namespace
@@ -66,7 +63,8 @@ VisionSweepResult sweepWorkspace(const RobotModel& robot, const CameraModel& cam
     throw Error("vision sweep: noise and blur must be >= 0, 0 < min light <= max light");
   const CameraModel& rcam = o.render_camera ? *o.render_camera : camera;
   MarkerSpec marker = o.marker;
-  if (isIdentity(marker.marker_to_platform)) marker.marker_to_platform = defaultMarkerMount(robot);
+  if (detail::isIdentity(marker.marker_to_platform))
+    marker.marker_to_platform = defaultMarkerMount(robot);
   const DetectorOptions det = detectorFor(robot, camera, marker);
   const std::vector<MarkerSpec> markers = {marker};
   std::mt19937_64 rng(o.seed);

@@ -67,6 +67,8 @@ std::string SimulatedBackendOptions::validate(const RobotModel& model) const {
     return "encoder_offset_turns: must be >= 0";
   if (!(std::isfinite(pose_source_rate) && pose_source_rate > 0))
     return "pose_source_rate: must be > 0 (Hz)";
+  if (pose_source == PoseSourceKind::Vision && vision == nullptr)
+    return "pose_source vision: needs the source (SimulatedBackendOptions::vision)";
   if (!(hand_stiffness >= 0 && hand_damping >= 0 && std::isfinite(hand_stiffness) &&
         std::isfinite(hand_damping)))
     return "hand_stiffness, hand_damping: must be finite and >= 0";
@@ -282,6 +284,11 @@ BackendStatus SimulatedBackend::read(SensorReadings& r) noexcept {
   r.pose_valid = false;
   if (dev_.sensors.pose_source && ++frame_count_ >= frame_every_) {
     frame_count_ = 0;
+    if (opt_.pose_source == PoseSourceKind::Vision) {
+      r.pose_valid = opt_.vision->measure(st, r.external_pose);
+      last_ = r;
+      return BackendStatus::Ok;
+    }
     r.pose_valid = true;
     r.external_pose = st.pose;
     const int nt = translationDof(model_.motion());

@@ -49,6 +49,22 @@ struct FaultInjection {
   int cable = 0;      ///< Cable (or switch) index for per-cable faults.
 };
 
+/// The simulated device's pose source (device.sensors.pose_source, CUBE^2's camera).
+enum class PoseSourceKind {
+  Noisy,   ///< The true pose plus Gaussian noise (calibration.pose_noise).
+  Vision,  ///< A rendered frame through the camera and the marker pipeline (SimulatedPoseSource).
+};
+
+/// A measurement of the simulated device's true pose at the camera's rate: the renderer and
+/// detector in the loop (device/vision_pose_source.hpp). Called from SimulatedBackend::read();
+/// it may allocate (lockstep simulation only, never on hardware) but must not throw.
+class SimulatedPoseSource {
+ public:
+  virtual ~SimulatedPoseSource() = default;
+  /// The frame of the true state at its time: true and `measured` set when the marker was found.
+  virtual bool measure(const SimulatorState& truth, Pose& measured) noexcept = 0;
+};
+
 /// Settings of the simulated device.
 struct SimulatedBackendOptions {
   SimulatorOptions simulator;  ///< The plant (time step, damping, friction, motors).
@@ -59,6 +75,9 @@ struct SimulatedBackendOptions {
   double encoder_offset_turns = 0.0;
   std::uint64_t seed = 1;          ///< Seed of the offsets, the pose source's noise.
   double pose_source_rate = 30.0;  ///< Camera frames per second (CUBE^2's webcam).
+  PoseSourceKind pose_source = PoseSourceKind::Noisy;  ///< What measures the pose.
+  /// Vision: the source (must outlive the backend); required then, ignored otherwise.
+  SimulatedPoseSource* vision = nullptr;
   /// Person at the handle: stiffness (N/m) and damping (N s/m) of a held end-effector (the handle
   /// on the table's reference mark, a stiff hold).
   double hand_stiffness = 5e3, hand_damping = 60.0;
