@@ -28,5 +28,7 @@ void addImportCommands(CLI::App& app, int& rc);
 void addDrawCommands(CLI::App& app, int& rc);
 /// vision locate, render, calibrate, boards, sweep (cmd_vision.cpp).
 void addVisionCommands(CLI::App& app, int& rc);
+/// autotune (cmd_autotune.cpp).
+void addAutotuneCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -125,6 +125,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addImportCommands(app, rc);
   cablekit::cli::addDrawCommands(app, rc);
   cablekit::cli::addVisionCommands(app, rc);
+  cablekit::cli::addAutotuneCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {

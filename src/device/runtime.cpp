@@ -357,9 +357,14 @@ void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
       break;
     case S::Autotuning:
       frames_ = 0;
-      offset_sum_.setZero();
-      home_sum_.setZero();
+      offset_sum_.setZero(model_.numCables());
+      pose_sum_.setZero(model_.dof());
       offsets_known_ = false;
+      iterations_ = 0;
+      home_error_ = -1.0;
+      frame_seen_ = false;
+      frame_t_ = t_;
+      arrived_t_ = -1.0;
       break;
     case S::WaitingForCommands: {
       exercise_ = nullptr;
@@ -615,55 +620,81 @@ void Runtime::progress() noexcept {
         handle(E::CalibrationDone, "calibration_done", none);
       }
       break;
-    case S::Autotuning:
-      if (raw_.pose_valid && raw_.external_pose.size() == model_.dof()) {
-        // The camera's pose -> IK -> motor angles (CUBE^2 Fig. 15a): the encoders' offsets.
+    case S::Autotuning: {
+      // CUBE^2 Fig. 15a: locate (the mean of kLocateFrames camera frames while still) -> IK ->
+      // the encoders' offsets -> the joint PID to the home angles on the encoders -> locate
+      // again; within the home tolerance the encoders are reset from the mean offsets.
+      const int nt = translationDof(model_.motion());
+      const bool frame = raw_.pose_valid && raw_.external_pose.size() == model_.dof();
+      if (frame) {
+        Vec3 p = Vec3::Zero();
+        for (int i = 0; i < nt; ++i) p[i] = raw_.external_pose[i];
+        // A jump: farther than kJumpFactor times what the speed limit allows since the last
+        // frame (docs/vision.md, "Autotuning").
+        const double allowed = kJumpFactor * dev_.limits.max_speed * (t_ - frame_t_);
+        if (frame_seen_ && (p - frame_p_).norm() > allowed) {
+          info("autotuning: the marker's pose jumped faster than the speed limit allows: stopped");
+          handle(E::Stop, "pose_jump", none);
+          break;
+        }
+        frame_seen_ = true;
+        frame_p_ = p;
+        frame_t_ = t_;
+      } else if (t_ - frame_t_ > kMarkerLostTime) {
+        info("autotuning: the marker was lost for more than 0.5 s: stopped");
+        handle(E::Stop, "marker_lost", none);
+        break;
+      }
+      // Locate only while still: before the first move, or at home after the PID's move settled.
+      const bool home_ref = phase_ == Phase::Driving && (ctl_->reference() - home_).norm() < 1e-9;
+      if (phase_ == Phase::Driving && !home_ref) arrived_t_ = -1.0;
+      if (home_ref && arrived_t_ < 0) arrived_t_ = t_;
+      const bool still = (phase_ == Phase::Begin && t_ - entered_ >= opt_.tension_ramp) ||
+                         (home_ref && t_ - arrived_t_ >= opt_.settle_time);
+      if (!still) {
+        frames_ = 0;
+        offset_sum_.setZero();
+        pose_sum_.setZero();
+      } else if (frame) {
         const Pose& xc = raw_.external_pose;
         if (inverseKinematics(model_, xc, ctl_->blocks(), kin_, kLengthsOnly) !=
             KinematicsStatus::Ok)
           break;
         const CableVector& ft =
             ctl_->tensions().size() == model_.numCables() ? ctl_->tensions() : f_cmd_;
-        CableVector o(model_.numCables());
         for (int i = 0; i < model_.numCables(); ++i)
-          o[i] = raw_.motor_angle[i] - motorAngleAt(i, kin_.length[i], ft[i]);
-        if (phase_ == Phase::Begin) {
-          offset_ = o;
+          offset_sum_[i] += raw_.motor_angle[i] - motorAngleAt(i, kin_.length[i], ft[i]);
+        pose_sum_ += xc;
+        if (++frames_ >= kLocateFrames) {
+          const Pose located = pose_sum_ / frames_;
+          offset_ = offset_sum_ / frames_;
           offsets_known_ = true;
-          x_ = xc;
+          frames_ = 0;
+          offset_sum_.setZero();
+          pose_sum_.setZero();
+          double e2 = 0.0;
+          for (int i = 0; i < nt; ++i) e2 += (located[i] - home_[i]) * (located[i] - home_[i]);
+          if (phase_ == Phase::Driving && std::sqrt(e2) < cal.home_tolerance) {
+            x_ = located;
+            home_error_ = std::sqrt(e2);
+            handle(E::AutotuneDone, "autotune_done", none);  // the encoders reset: offset_
+            break;
+          }
+          // Not home yet: a move from the located pose to home on the new offsets.
+          ++iterations_;
+          info("autotuning: located; moving home");
+          x_ = located;
+          estimator_.reset(located);
           CableVector f;
-          ctl_->warmStart(xc, f);
+          ctl_->warmStart(located, f);
           ControllerGoal g;
           g.kind = ControllerGoal::Kind::Target;
           g.target = home_;
-          g.origin = xc;
+          g.origin = located;
           ctl_->setGoal(g, t_);
           phase_ = Phase::Driving;
           phase_t0_ = t_;
-          break;
-        }
-        offset_ += 0.2 * (o - offset_);
-        const bool arrived = (ctl_->reference() - home_).norm() < 1e-9;
-        if (arrived) {
-          // Blocks of ten frames once the reference is home: the mean pose within the home
-          // tolerance resets the encoders from the mean offsets (a frame's noise, 0.2 mm per axis
-          // on CUBE^2, would make ten single frames in a row within 0.5 mm a matter of luck).
-          offset_sum_ += o;
-          for (int i = 0; i < translationDof(model_.motion()); ++i)
-            home_sum_[i] += xc[i] - home_[i];
-          if (++frames_ >= 10) {
-            if (home_sum_.norm() / frames_ < cal.home_tolerance) {
-              offset_ = offset_sum_ / frames_;
-              handle(E::AutotuneDone, "autotune_done", none);
-            }
-            frames_ = 0;
-            offset_sum_.setZero();
-            home_sum_.setZero();
-          }
-        } else {
-          frames_ = 0;
-          offset_sum_.setZero();
-          home_sum_.setZero();
+          arrived_t_ = -1.0;
         }
       }
       if (sm_.state() == S::Autotuning && t_ - entered_ > cal.autotune_timeout) {
@@ -671,6 +702,7 @@ void Runtime::progress() noexcept {
         handle(E::Stop, "autotune_timeout", none);
       }
       break;
+    }
     case S::TrajectoryControl: {
       if (task_ < 0 || static_cast<size_t>(task_) >= targets_n_) break;
       const Pose& target = targets_[static_cast<size_t>(task_)];

@@ -127,6 +127,11 @@ class Runtime {
   int tasks() const noexcept { return static_cast<int>(targets_n_); }
   /// True once `released` was accepted in this calibration (the second step runs).
   bool released() const noexcept { return released_; }
+  /// Autotuning: the locate-move iterations of the last (or current) run, each a located pose
+  /// followed by a move home (CUBE^2 Fig. 15a); the located distance from home that ended it
+  /// (m; -1 until it succeeded).
+  int autotuneIterations() const noexcept { return iterations_; }
+  double autotuneHomeError() const noexcept { return home_error_; }
   /// The device description in force.
   const DeviceSpec& device() const noexcept { return dev_; }
 
@@ -194,7 +199,16 @@ class Runtime {
   bool released_ = false;
   int frames_ = 0;
   CableVector offset_sum_;
-  Vec3 home_sum_ = Vec3::Zero();  // autotuning: the frames' distances from home, summed
+  // Autotuning (CUBE^2 Fig. 15a): the located frames' poses summed, the locate-move iterations,
+  // the last frame's time and position, when the PID's reference arrived home.
+  Pose pose_sum_;
+  int iterations_ = 0;
+  double home_error_ = -1.0, frame_t_ = 0.0, arrived_t_ = -1.0;
+  Vec3 frame_p_ = Vec3::Zero();
+  bool frame_seen_ = false;
+  static constexpr int kLocateFrames = 10;        // camera frames averaged per locate
+  static constexpr double kMarkerLostTime = 0.5;  // s without a frame: marker lost (issue 13)
+  static constexpr double kJumpFactor = 3.0;      // a jump: beyond 3 x max_speed x frame interval
   // Tasks.
   const Trajectory* exercise_ = nullptr;
   std::array<Pose, 64> targets_{};
