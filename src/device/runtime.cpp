@@ -359,6 +359,7 @@ void Runtime::onEnter(DeviceState from, DeviceState to) noexcept {
       frames_ = 0;
       offset_sum_.setZero(model_.numCables());
       pose_sum_.setZero(model_.dof());
+      pose_sq_.setZero();
       offsets_known_ = false;
       iterations_ = 0;
       home_error_ = -1.0;
@@ -623,7 +624,8 @@ void Runtime::progress() noexcept {
     case S::Autotuning: {
       // CUBE^2 Fig. 15a: locate (the mean of kLocateFrames camera frames while still) -> IK ->
       // the encoders' offsets -> the joint PID to the home angles on the encoders -> locate
-      // again; within the home tolerance the encoders are reset from the mean offsets.
+      // again; within the home tolerance (or three standard errors of the located mean, when
+      // the camera is noisier) the encoders are reset from the mean offsets.
       const int nt = translationDof(model_.motion());
       const bool frame = raw_.pose_valid && raw_.external_pose.size() == model_.dof();
       if (frame) {
@@ -655,6 +657,7 @@ void Runtime::progress() noexcept {
         frames_ = 0;
         offset_sum_.setZero();
         pose_sum_.setZero();
+        pose_sq_.setZero();
       } else if (frame) {
         const Pose& xc = raw_.external_pose;
         if (inverseKinematics(model_, xc, ctl_->blocks(), kin_, kLengthsOnly) !=
@@ -665,8 +668,16 @@ void Runtime::progress() noexcept {
         for (int i = 0; i < model_.numCables(); ++i)
           offset_sum_[i] += raw_.motor_angle[i] - motorAngleAt(i, kin_.length[i], ft[i]);
         pose_sum_ += xc;
+        for (int i = 0; i < nt; ++i) pose_sq_[i] += xc[i] * xc[i];
         if (++frames_ >= kLocateFrames) {
           const Pose located = pose_sum_ / frames_;
+          // The located mean's standard error from the frames' scatter: a mean this near home
+          // cannot be told from it, and a further move would only chase the camera's noise.
+          double var = 0.0;
+          for (int i = 0; i < nt; ++i)
+            var += std::max(0.0, pose_sq_[i] - frames_ * located[i] * located[i]) / (frames_ - 1);
+          const double reach = std::max(cal.home_tolerance, 3.0 * std::sqrt(var / frames_));
+          pose_sq_.setZero();
           offset_ = offset_sum_ / frames_;
           offsets_known_ = true;
           frames_ = 0;
@@ -674,7 +685,7 @@ void Runtime::progress() noexcept {
           pose_sum_.setZero();
           double e2 = 0.0;
           for (int i = 0; i < nt; ++i) e2 += (located[i] - home_[i]) * (located[i] - home_[i]);
-          if (phase_ == Phase::Driving && std::sqrt(e2) < cal.home_tolerance) {
+          if (phase_ == Phase::Driving && std::sqrt(e2) < reach) {
             x_ = located;
             home_error_ = std::sqrt(e2);
             handle(E::AutotuneDone, "autotune_done", none);  // the encoders reset: offset_

@@ -204,7 +204,7 @@ class Runtime {
   Pose pose_sum_;
   int iterations_ = 0;
   double home_error_ = -1.0, frame_t_ = 0.0, arrived_t_ = -1.0;
-  Vec3 frame_p_ = Vec3::Zero();
+  Vec3 frame_p_ = Vec3::Zero(), pose_sq_ = Vec3::Zero();  // pose_sq_: positions squared, summed
   bool frame_seen_ = false;
   static constexpr int kLocateFrames = 10;        // camera frames averaged per locate
   static constexpr double kMarkerLostTime = 0.5;  // s without a frame: marker lost (issue 13)
