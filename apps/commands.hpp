@@ -30,5 +30,7 @@ void addDrawCommands(CLI::App& app, int& rc);
 void addVisionCommands(CLI::App& app, int& rc);
 /// log list, show, export (cmd_log.cpp).
 void addLogCommands(CLI::App& app, int& rc);
+/// autotune (cmd_autotune.cpp).
+void addAutotuneCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli
