@@ -32,6 +32,31 @@ else()
                  "avr-libc)")
 endif()
 
+# Sophia-3's table tilt drive (docs/drives.md "Table tilt drive (Sophia-3)") for the ATmega328P,
+# a stand-in for the thesis's dsPIC30F3011: -Os; fails above the 31.5 KiB beside a 512-byte
+# bootloader or 1.5 KiB of static RAM (of 2 KiB; the rest for the stack). Its core is tested on
+# the host (tests/test_tilt_*.cpp).
+if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
+  set(TILT_DRIVE_ELF ${CMAKE_CURRENT_BINARY_DIR}/tilt_drive.elf)
+  set(tilt_args -DAVR_GXX=${AVR_GXX} -DAVR_SIZE=${AVR_SIZE} -DAVR_OBJCOPY=${AVR_OBJCOPY}
+      -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DFW=tilt_drive -DMCU=atmega328p -DOPT=-Os
+      -DFLASH=32768 -DFLASH_MAX=32256 -DRAM=2048 -DRAM_MAX=1536)
+  add_custom_command(OUTPUT ${TILT_DRIVE_ELF} ${CMAKE_CURRENT_BINARY_DIR}/tilt_drive.hex
+    COMMAND ${CMAKE_COMMAND} ${tilt_args} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR} -DQUIET=ON
+            -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
+    DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tilt_drive/avr/main.cpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/tilt_drive/tilt_core.hpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
+    COMMENT "avr-g++: Sophia-3 tilt drive firmware (ATmega328P)")
+  add_custom_target(tilt_drive_firmware ALL DEPENDS ${TILT_DRIVE_ELF})
+  if(BUILD_TESTING)
+    add_test(NAME firmware.tilt_drive_avr_build
+      COMMAND ${CMAKE_COMMAND} ${tilt_args} -DOUT_DIR=${CMAKE_CURRENT_BINARY_DIR}/tilt-test-build
+              -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake)
+    set_tests_properties(firmware.tilt_drive_avr_build PROPERTIES TIMEOUT 300)
+  endif()
+endif()
+
 # simavr (Debian simavr, libsimavr-dev): the firmware's ELF in a simulated ATmega2560 with its
 # UART on a pseudo-terminal, for the integration test (tests/test_firmware_simavr.cpp) and the
 # cube2_simavr program.
