@@ -33,9 +33,6 @@ target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/apps)
 target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/common
                            ${PROJECT_SOURCE_DIR}/firmware/cube2_board
                            ${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim)
-# Sophia-3's table tilt drive: its core and the simulated table (tests/test_tilt_*.cpp).
-target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/tilt_drive
-                           ${PROJECT_SOURCE_DIR}/firmware/tilt_drive/sim)
 # The firmware's AVR build in simavr (tests/test_firmware_simavr.cpp), when both are there.
 if(TARGET cube2_simavr_board AND TARGET cube2_board_firmware)
   target_link_libraries(cablekit_tests PRIVATE cube2_simavr_board)

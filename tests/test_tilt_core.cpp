@@ -9,7 +9,7 @@
 #include <cstdint>
 #include <string>
 
-#include "tilt_core.hpp"
+#include "../firmware/tilt_drive/tilt_core.hpp"
 
 namespace {
 

@@ -47,6 +47,9 @@ class Sensors {
   void sample(const Simulator& sim, SensorReadings& r) noexcept;
   /// Forgets the previous sample (the next speed is 0) and restarts the noise sequence.
   void reset();
+  /// The table's true tilt that the potentiometer reads (rad; the robot file's until set): a
+  /// table moved by the simulated tilt drive (firmware/tilt_drive/sim/). Real-time.
+  void setTableTilt(double tilt) noexcept { tilt_ = tilt; }
   /// Counts per motor turn used for motor i (0: exact angle).
   int countsPerTurn(int i) const { return winches_.winch(i).counts_per_turn; }
   /// Tilt of one potentiometer code (rad): full scale / 2^bits, 0 without quantisation.

@@ -103,6 +103,9 @@ class SimulatedBackend final : public DriveBackend {
   void grip(double damping) noexcept { grip_damping_ = damping; }
   /// Presses or releases the emergency button.
   void pressEmergencyButton(bool pressed) noexcept { button_ = pressed; }
+  /// The table's true tilt for the potentiometer (rad): a table moved by the simulated tilt
+  /// drive (firmware/tilt_drive/sim/). The plant's gravity keeps the robot file's tilt. Real-time.
+  void setTableTilt(double tilt) noexcept { sensors_.setTableTilt(tilt); }
   /// The simulator (its outputs: true tensions).
   const Simulator& simulator() const noexcept { return sim_; }
   /// Encoder offsets the power-up gave (rad, per motor) and block offsets (m): the truth that
