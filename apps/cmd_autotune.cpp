@@ -15,6 +15,7 @@
 
 #include "cablekit/control/force_control.hpp"
 #include "cablekit/device/runtime.hpp"
+#include "cablekit/device/vision.hpp"
 #include "cablekit/device/vision_pose_source.hpp"
 #include "cablekit/dynamics/measures.hpp"
 #include "cablekit/error.hpp"
@@ -132,8 +133,7 @@ std::vector<Pose> randomPoses(const RobotModel& model, int m, unsigned seed, int
   std::vector<Pose> out;
   redrawn = 0;
   while (static_cast<int>(out.size()) < m) {
-    Pose x = lo;
-    x = model.home();
+    Pose x = model.home();
     for (int i = 0; i < translationDof(model.motion()); ++i)
       x[i] = lo[i] + (hi[i] - lo[i]) * u(rng);
     CableVector f;
@@ -171,11 +171,8 @@ std::string verdict(const Outcome& o, const AutotuneArgs& a) {
 
 /// Median and maximum of values.
 std::pair<double, double> medianMax(std::vector<double> v) {
-  if (v.empty()) return {0.0, 0.0};
-  std::sort(v.begin(), v.end());
-  const size_t n = v.size();
-  const double med = n % 2 ? v[n / 2] : 0.5 * (v[n / 2 - 1] + v[n / 2]);
-  return {med, v.back()};
+  const Distribution d = distribution(std::move(v));
+  return {d.median, d.max};
 }
 
 /// The summary of many autotunings: successes, the distributions of iterations, error and time.
@@ -218,10 +215,13 @@ double frameHeight(const RobotModel& model) {
   return hi - lo;
 }
 
-/// Eq. (12) per axis, Table 6's normalisation and ISO 9283 AP and RP at home.
+/// Eq. (12) per axis, Table 6's normalisation and ISO 9283 AP and RP at home, over the runs that
+/// reached home (a stopped run's pose is not an attempt at home); null with fewer than two.
 json repeatabilityJson(const RobotModel& model, const std::vector<Outcome>& runs) {
   std::vector<Pose> att;
-  for (const Outcome& o : runs) att.push_back(o.attained);
+  for (const Outcome& o : runs)
+    if (o.done) att.push_back(o.attained);
+  if (att.size() < 2) return nullptr;
   const AxisRepeatability ax = axisRepeatability(model.motion(), att);
   const Iso9283Result iso = iso9283(model.motion(), model.home(), att);
   const double H = frameHeight(model);
@@ -238,6 +238,7 @@ json repeatabilityJson(const RobotModel& model, const std::vector<Outcome>& runs
                     {"R_percent_of_height", pct}});
   }
   return {{"attained", att.size()},
+          {"left_out", runs.size() - att.size()},
           {"height_mm", H * 1e3},
           {"eq12", axes},
           {"R_percent_rss", std::sqrt(rss)},
@@ -255,6 +256,9 @@ void printRepeatability(const json& r) {
       "repeatability at home over {} autotunings (eq. (12) per axis, Table 6's "
       "normalisation on the frame's height {:.0f} mm):\n",
       r["attained"].get<size_t>(), r["height_mm"].get<double>());
+  if (r["left_out"].get<size_t>() > 0)
+    fmt::print("  ({} autotunings that stopped before home left out)\n",
+               r["left_out"].get<size_t>());
   fmt::print("  axis   L (mm)   S (mm)   R = L + 3S (mm)   R (% of height)   paper (Table 6)\n");
   const char* paper[3] = {"L 5.80  S 2.26  R +-1.83 %", "L 10.9  S 6.81  R +-4.03 %",
                           "L 10.16 S 8.62  R +-4.80 %"};
@@ -327,7 +331,10 @@ int cmdAutotune(const AutotuneArgs& a) {
     if (!a.json) {
       if (!crit.empty()) {
         printSummary(out["critical"], "six critical poses");
-        printRepeatability(out["repeatability"]);
+        if (out["repeatability"].is_null())
+          fmt::print("repeatability: fewer than two autotunings reached home, none computed\n");
+        else
+          printRepeatability(out["repeatability"]);
       }
       if (!rand.empty())
         printSummary(

@@ -66,10 +66,10 @@ struct RunArgs {
   std::string start_mm;         ///< Start pose of the simulated device (mm, deg); empty: home.
   double encoder_offset = 0.5;  ///< Power-up encoder offsets: +- turns.
   unsigned seed = 1;
-  double max_time = 600.0;     ///< Simulated time after which the run stops (s).
-  std::string db;              ///< Session log (docs/log.md); empty: none.
-  std::string patient;         ///< The log's patient (with db).
-  double sample_rate = 100.0;  ///< The log's samples (Hz).
+  double max_time = 600.0;            ///< Simulated time after which the run stops (s).
+  std::string db;                     ///< Session log (docs/log.md); empty: none.
+  std::string patient;                ///< The log's patient (with db).
+  double sample_rate = 100.0;         ///< The log's samples (Hz).
   std::string pose_source = "noisy";  ///< The simulated pose source: noisy or vision.
 };
 
@@ -435,9 +435,25 @@ int cmdRun(const RunArgs& a) {
   if (device.canopen) device.canopen->start();
   DriveBackend& backend = *device.drives;
   Runtime rt(model, backend, ro);
+  // Script.
+  std::unique_ptr<std::istream> file;
+  std::istream* in = nullptr;
+  std::string scriptName = a.script;
+  if (a.script == "-") {
+    in = &std::cin;
+    scriptName = "<stdin>";
+  } else if (!a.script.empty()) {
+    file = std::make_unique<std::ifstream>(a.script);
+    if (!*file) throw Error(fmt::format("--script {}: cannot read the file", a.script));
+    in = file.get();
+  }
   // --db: the session log (docs/log.md): events as they come, samples at --sample-rate.
   std::unique_ptr<SessionLog> log;
   if (!a.db.empty()) {
+    // Opened once the inputs are checked: a run refused at once leaves no rows behind.
+    if (!(a.sample_rate > 0) || a.sample_rate > dev.control_rate)
+      throw Error(fmt::format("--sample-rate {}: must be > 0 and at most the control rate ({} Hz)",
+                              a.sample_rate, dev.control_rate));
     SessionLogSetup ls;
     ls.db = a.db;
     ls.patient = a.patient;
@@ -452,18 +468,6 @@ int cmdRun(const RunArgs& a) {
     throw Error("--patient: needs --db FILE, the session log to keep the session in");
   }
 
-  // Script.
-  std::unique_ptr<std::istream> file;
-  std::istream* in = nullptr;
-  std::string scriptName = a.script;
-  if (a.script == "-") {
-    in = &std::cin;
-    scriptName = "<stdin>";
-  } else if (!a.script.empty()) {
-    file = std::make_unique<std::ifstream>(a.script);
-    if (!*file) throw Error(fmt::format("--script {}: cannot read the file", a.script));
-    in = file.get();
-  }
   std::deque<Trajectory> exercises;  // alive for the whole run (a deque: their addresses stay)
   int lineNo = 0, nextId = 1;
   auto nextStep = [&](Step& s) -> bool {
@@ -782,7 +786,7 @@ int cmdRun(const RunArgs& a) {
   json logged = nullptr;
   if (log) {
     const SessionWriterCounters c =
-        log->finish(stopped || diverged ? SessionState::Faulted : SessionState::Completed,
+        log->finish(ok ? SessionState::Completed : SessionState::Faulted,
                     {{"cycles", static_cast<double>(rt.cycles()), "cycles"},
                      {"duration", cycled ? last.time : 0.0, "s"},
                      {"max_commanded_tension", rt.maxCommandedTension(), "N"},

@@ -229,6 +229,40 @@ TEST(TiltCore, LimitThatDoesNotReleaseInTimeIsAnEmergency) {
   EXPECT_EQ(top.fault(), kFaultLimitStuck);
 }
 
+/// Short jogs away from a pressed limit (each back to stand-by) are separate departures: their
+/// cycles do not add up to a stuck switch, though together they exceed the release time.
+TEST(TiltCore, ShortJogsAtALimitAreSeparateDepartures) {
+  const TiltConfig c = defaultTiltConfig();
+  TiltCore core;
+  long away = 0;
+  for (int jog = 0; jog < 6; ++jog) {
+    run(core, {true, false, true, false}, 600);    // 0.3 s up, the 0 deg switch still pressed
+    run(core, {false, false, true, false}, 1000);  // let go: ramps down to stand-by
+    ASSERT_EQ(core.state(), kStandBy) << "jog " << jog;
+    away += 1200;
+  }
+  EXPECT_GT(away, c.release_ticks);
+  EXPECT_NE(core.state(), kEmergency);
+  EXPECT_EQ(core.fault(), 0);
+}
+
+/// A watchdog or brown-out restart starts in emergency (blinking 16 Hz), ignores commands and
+/// leaves only by the reset switch's boot().
+TEST(TiltCore, RestartByTheWatchdogStartsInEmergency) {
+  const TiltConfig c = defaultTiltConfig();
+  TiltCore core;
+  core.bootAfterFault(c);
+  EXPECT_EQ(core.state(), kEmergency);
+  EXPECT_EQ(core.fault(), kFaultRestart);
+  run(core, {true, false, false, false}, 4000);
+  EXPECT_EQ(core.state(), kEmergency);
+  EXPECT_EQ(core.duty(), 0);
+  EXPECT_EQ(tiltBlinkHalfPeriod(kEmergency, kFaultRestart), 63);  // 2 kHz / (2 x 63): 16 Hz
+  core.boot(c);
+  run(core, {true, false, false, false}, 10);
+  EXPECT_EQ(core.state(), kUpIncreasing);
+}
+
 TEST(TiltCore, EmergencyIsLeftOnlyByTheReset) {
   TiltCore core;
   run(core, {true, true, false, false}, 1);

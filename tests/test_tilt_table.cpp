@@ -203,8 +203,9 @@ TEST(TiltTable, BothLimitSwitchesAtOnceIsAnEmergency) {
   EXPECT_EQ(rig.core.state(), kUpIncreasing);
 }
 
-TEST(TiltRuntime, TheRuntimeReadsTheMovingTableAndCompensatesItsGravity) {
-  // The potentiometer's angle follows the table the firmware moves, and the gravity
+TEST(TiltRuntime, PotentiometerFollowsTheMovingTableAndItsCompensationIsMgSinTilt) {
+  // The potentiometer's angle follows the table the firmware moves (the plant's own gravity keeps
+  // the robot file's tilt: no runtime runs here), and the gravity
   // compensation of that angle is the weight's component along the tilted plane (5.46):
   // m g sin(tilt) for Sophia-3's point mass.
   TiltRig rig;

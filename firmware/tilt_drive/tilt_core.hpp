@@ -75,7 +75,8 @@ enum TiltFault {
   kFaultNone = 0,
   kFaultBothLimits,      ///< both limit switches pressed at once
   kFaultBothDirections,  ///< up and down commanded at once
-  kFaultLimitStuck       ///< a limit switch still pressed release_ticks after driving away
+  kFaultLimitStuck,      ///< a limit switch still pressed release_ticks after driving away
+  kFaultRestart          ///< restarted by the watchdog or a brown-out, not by the reset switch
 };
 
 /// The inputs as the table sees them: the three emergency conditions (in this priority), then
@@ -171,6 +172,8 @@ inline uint16_t tiltBlinkHalfPeriod(uint8_t state, uint8_t fault) {
         return 500;  // 2 Hz
       case kFaultBothDirections:
         return 250;  // 4 Hz
+      case kFaultRestart:
+        return 63;  // 16 Hz
       default:
         return 125;  // 8 Hz: a stuck limit switch
     }
@@ -203,6 +206,15 @@ class TiltCore {
     led_ = true;
   }
 
+  /// A restart that was not the reset switch (watchdog, brown-out): the drive may have been in
+  /// emergency before it, so it starts there; only the reset switch (boot()) leaves it.
+  void bootAfterFault(const TiltConfig& cfg) {
+    boot(cfg);
+    state_ = kEmergency;
+    fault_ = kFaultRestart;
+    blink_half_ = tiltBlinkHalfPeriod(kEmergency, kFaultRestart);
+  }
+
   /// One cycle: the checks, the table's cell, the duty's ramp, the limit-release count, the LED.
   void tick(const TiltInputs& in) {
     const bool stuck = away_ticks_ >= cfg_.release_ticks;
@@ -233,7 +245,8 @@ class TiltCore {
     // The limit-release check: cycles driven away from a pressed switch, until it releases.
     const int8_t dir = tiltDirection(state_);
     const bool behind = (dir > 0 && in.limit0) || (dir < 0 && in.limit60);
-    if (!in.limit0 && !in.limit60)
+    // One departure at a time: back in stand-by (a short jog that ended) the count starts again.
+    if ((!in.limit0 && !in.limit60) || state_ == kStandBy)
       away_ticks_ = 0;
     else if (behind && away_ticks_ < 0xFFFF)
       ++away_ticks_;

@@ -676,7 +676,11 @@ void Runtime::progress() noexcept {
           double var = 0.0;
           for (int i = 0; i < nt; ++i)
             var += std::max(0.0, pose_sq_[i] - frames_ * located[i] * located[i]) / (frames_ - 1);
-          const double reach = std::max(cal.home_tolerance, 3.0 * std::sqrt(var / frames_));
+          // Never looser than four times the tolerance (2 mm on CUBE^2, the bound): a
+          // camera too noisy for that keeps locating until the autotuning's time-out stops it.
+          const double reach =
+              std::min(std::max(cal.home_tolerance, 3.0 * std::sqrt(var / frames_)),
+                       4.0 * cal.home_tolerance);
           pose_sq_.setZero();
           offset_ = offset_sum_ / frames_;
           offsets_known_ = true;

@@ -105,11 +105,17 @@ static_assert(std::size(kMigrations) == SqliteStore::kSchemaVersion);
 
 constexpr const char* kNow = "strftime('%Y-%m-%dT%H:%M:%fZ','now')";
 
+/// True when the last statement failed on a foreign key (a row it refers to is missing).
+bool foreignKeyFailed(sqlite3* db) {
+  return sqlite3_extended_errcode(db) == SQLITE_CONSTRAINT_FOREIGNKEY;
+}
+
 /// One prepared statement; throws cablekit::Error naming the file and the SQL on failure.
 class Stmt {
  public:
-  Stmt(sqlite3* db, const std::string& path, const char* sql) : db_(db), path_(path), sql_(sql) {
-    if (sqlite3_prepare_v2(db, sql, -1, &s_, nullptr) != SQLITE_OK) fail("prepare");
+  Stmt(sqlite3* db, const std::string& path, std::string sql)
+      : db_(db), path_(path), sql_(std::move(sql)) {  // kept for the error messages
+    if (sqlite3_prepare_v2(db, sql_.c_str(), -1, &s_, nullptr) != SQLITE_OK) fail("prepare");
   }
   ~Stmt() { sqlite3_finalize(s_); }
   Stmt(const Stmt&) = delete;
@@ -182,7 +188,7 @@ class Stmt {
   }
   sqlite3* db_;
   const std::string& path_;
-  const char* sql_;
+  std::string sql_;
   sqlite3_stmt* s_ = nullptr;
 };
 
@@ -407,6 +413,7 @@ long SqliteStore::addPrescription(const Prescription& p) {
   try {
     s.step();
   } catch (const Error&) {
+    if (!foreignKeyFailed(db_)) throw;  // busy, I/O, a full disk: its own message
     throw Error(fmt::format("{}: prescription: no patient {}", path_, p.patient));
   }
   return static_cast<long>(sqlite3_last_insert_rowid(db_));
@@ -439,13 +446,13 @@ long SqliteStore::beginSession(long prescription, const std::string& robot) {
   Stmt s(db_, path_,
          fmt::format("INSERT INTO sessions(prescription, robot, started, status, host, pid, "
                      "pid_start) VALUES(?, ?, {}, 'running', ?, ?, ?)",
-                     kNow)
-             .c_str());
+                     kNow));
   if (prescription > 0) s.bind(1, prescription);  // else NULL: no prescription
   s.bind(2, robot).bind(3, hostName()).bind(4, pid).bind(5, processStart(pid));
   try {
     s.step();
   } catch (const Error&) {
+    if (!foreignKeyFailed(db_)) throw;
     throw Error(fmt::format("{}: no prescription {}", path_, prescription));
   }
   return static_cast<long>(sqlite3_last_insert_rowid(db_));
@@ -453,8 +460,7 @@ long SqliteStore::beginSession(long prescription, const std::string& robot) {
 
 void SqliteStore::endSession(long session, SessionState status) {
   std::lock_guard lock(mutex_);
-  Stmt s(db_, path_,
-         fmt::format("UPDATE sessions SET status=?, ended={} WHERE id=?", kNow).c_str());
+  Stmt s(db_, path_, fmt::format("UPDATE sessions SET status=?, ended={} WHERE id=?", kNow));
   s.bind(1, toString(status)).bind(2, session).step();
   if (sqlite3_changes(db_) != 1) throw Error(fmt::format("{}: no session {}", path_, session));
 }
@@ -495,6 +501,7 @@ void SqliteStore::addMeasure(long session, const LogMeasure& m) {
   try {
     s.step();
   } catch (const Error&) {
+    if (!foreignKeyFailed(db_)) throw;
     throw Error(fmt::format("{}: measure {}: no session {}", path_, m.name, session));
   }
 }
@@ -528,7 +535,7 @@ SessionInfo sessionRow(const Stmt& s, const std::string& path) {
 
 std::vector<SessionInfo> SqliteStore::sessions() {
   std::lock_guard lock(mutex_);
-  Stmt s(db_, path_, fmt::format("{} ORDER BY s.id", kSessionQuery).c_str());
+  Stmt s(db_, path_, fmt::format("{} ORDER BY s.id", kSessionQuery));
   std::vector<SessionInfo> out;
   while (s.step()) out.push_back(sessionRow(s, path_));
   return out;
@@ -536,7 +543,7 @@ std::vector<SessionInfo> SqliteStore::sessions() {
 
 std::optional<SessionInfo> SqliteStore::session(long id) {
   std::lock_guard lock(mutex_);
-  Stmt s(db_, path_, fmt::format("{} WHERE s.id=?", kSessionQuery).c_str());
+  Stmt s(db_, path_, fmt::format("{} WHERE s.id=?", kSessionQuery));
   s.bind(1, id);
   if (!s.step()) return std::nullopt;
   return sessionRow(s, path_);
