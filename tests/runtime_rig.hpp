@@ -21,34 +21,42 @@ inline CableVector restTensions(const RobotModel& m, const Pose& x) {
 }
 
 /// The loop every rig runs: a runtime on its drive with the simulated person acting on the
-/// plant, the runtime's events collected, host commands sent, states waited for. A rig sets the
-/// five pointers and may measure every cycle in `measure`.
+/// plant, the runtime's events collected, host commands sent, states waited for. A rig says where
+/// its parts are now in `parts` (a test may replace its runtime or backend) and may measure every
+/// cycle in `measure`.
 struct RigLoop {
-  RigLoop() = default;
-  RigLoop(const RigLoop&) = delete;  // the pointers refer to the rig's own members
-  RigLoop& operator=(const RigLoop&) = delete;
+  /// What the loop drives.
+  struct Parts {
+    const RobotModel* model;
+    Runtime* runtime;
+    DriveBackend* drive;
+    SimulatedBackend* plant;
+    SimulatedPerson* person;
+  };
   virtual ~RigLoop() = default;
   std::vector<RuntimeEvent> events;
   int next_id = 1;
 
   /// n control cycles.
   void run(long n) {
+    const Parts p = parts();
     for (long k = 0; k < n; ++k) {
-      loop_runtime->cycle();
-      loop_drive->advance();
-      loop_person->observe(*loop_runtime, *loop_plant);
+      p.runtime->cycle();
+      p.drive->advance();
+      p.person->observe(*p.runtime, *p.plant);
       RuntimeEvent e;
-      while (loop_runtime->nextEvent(e)) events.push_back(e);
+      while (p.runtime->nextEvent(e)) events.push_back(e);
       measure();
     }
   }
   /// Runs for t seconds.
-  void wait(double t) { run(std::lround(t / loop_drive->period())); }
+  void wait(double t) { run(std::lround(t / parts().drive->period())); }
   /// Runs until the state is s (true) or timeout seconds pass (false).
   bool until(DeviceState s, double timeout) {
-    const long n = std::lround(timeout / loop_drive->period());
-    for (long k = 0; k < n && loop_runtime->state() != s; ++k) run(1);
-    return loop_runtime->state() == s;
+    const Parts p = parts();
+    const long n = std::lround(timeout / p.drive->period());
+    for (long k = 0; k < n && p.runtime->state() != s; ++k) run(1);
+    return p.runtime->state() == s;
   }
   /// Sends a host command and runs the cycle that applies it.
   void send(DeviceEvent e, const Pose& target = {}, const Trajectory* exercise = nullptr) {
@@ -57,7 +65,7 @@ struct RigLoop {
     c.target = target;
     c.exercise = exercise;
     c.id = next_id++;
-    loop_runtime->command(c);
+    parts().runtime->command(c);
     run(1);
   }
   /// Enable and the whole calibration of the device's kind (the therapies' scripts); true when
@@ -65,7 +73,7 @@ struct RigLoop {
   bool calibrate() {
     run(1);
     send(DeviceEvent::Enable);
-    const CalibrationKind k = loop_model->device().calibration.kind;
+    const CalibrationKind k = parts().model->device().calibration.kind;
     if (k == CalibrationKind::Autotune) return until(DeviceState::WaitingForCommands, 40.0);
     if (!until(DeviceState::WaitingForCalibrationOk, 60.0)) return false;
     wait(3.0);
@@ -86,19 +94,17 @@ struct RigLoop {
   /// The fault events.
   std::vector<RuntimeEvent> faults() const { return of(RuntimeEvent::Kind::Fault); }
   /// Distance of the pose estimate from the truth (translations, m).
-  double estimateError() const {
-    const int nt = translationDof(loop_model->motion());
-    return (loop_runtime->estimate().head(nt) - loop_plant->trueState()->pose.head(nt)).norm();
+  double estimateError() {
+    const Parts p = parts();
+    const int nt = translationDof(p.model->motion());
+    return (p.runtime->estimate().head(nt) - p.plant->trueState()->pose.head(nt)).norm();
   }
 
  protected:
+  /// Where the rig's parts are now.
+  virtual Parts parts() = 0;
   /// Called after every cycle, once its events are in.
   virtual void measure() {}
-  const RobotModel* loop_model = nullptr;
-  Runtime* loop_runtime = nullptr;
-  DriveBackend* loop_drive = nullptr;
-  SimulatedBackend* loop_plant = nullptr;
-  SimulatedPerson* loop_person = nullptr;
 };
 
 struct RuntimeRig : RigLoop {
@@ -122,14 +128,12 @@ struct RuntimeRig : RigLoop {
     for (const auto& f : faults) backend->inject(f);
     runtime = std::make_unique<Runtime>(model, *backend, options);
     person = std::make_unique<SimulatedPerson>(model);
-    loop_model = &model;
-    loop_runtime = runtime.get();
-    loop_drive = backend.get();
-    loop_plant = backend.get();
-    loop_person = person.get();
   }
 
  protected:
+  Parts parts() override {
+    return {&model, runtime.get(), backend.get(), backend.get(), person.get()};
+  }
   void measure() override { rows.push_back(runtime->row()); }
 };
 

@@ -65,12 +65,8 @@ struct SerialRig : RigLoop {
     }
     runtime = std::make_unique<Runtime>(model, *drive, options);
     person = std::make_unique<SimulatedPerson>(model);
-    loop_model = &model;
-    loop_runtime = runtime.get();
-    loop_drive = drive;
-    loop_plant = plant.get();
-    loop_person = person.get();
   }
+  Parts parts() override { return {&model, runtime.get(), drive, plant.get(), person.get()}; }
   /// The tracking error during trajectory control.
   void measure() override {
     if (runtime->state() == DeviceState::TrajectoryControl && drive->trueState()) {

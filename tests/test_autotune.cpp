@@ -22,6 +22,12 @@ Pose poseMmDeg(double x, double y, double z, double a, double b, double c) {
   return p;
 }
 
+/// CUBE^2 for the pose sources, which keep a reference to their robot.
+const RobotModel& cube2() {
+  static const RobotModel m = loadRobot("cube2");
+  return m;
+}
+
 /// The runtime rig with the simulated device's pose source replaced by `source`.
 struct VisionRig {
   test::RuntimeRig rig;
@@ -77,7 +83,7 @@ TEST(AutotuneVision, LocatesAndMovesHomeWithinTwoMillimetres) {
   const Pose starts[] = {poseMmDeg(80, 0, 0, 0, 0, 0), poseMmDeg(-35, 30, -55, 6, -5, 4)};
   std::uint64_t seed = 3;
   for (const Pose& x : starts) {
-    VisionPoseSource vs(loadRobot("cube2"));
+    VisionPoseSource vs(cube2());
     VisionRig v(vs, seed++, x);
     test::RuntimeRig& r = v.rig;
     ASSERT_TRUE(r.calibrate()) << toString(r.runtime->state()) << " from " << x.transpose();
@@ -95,7 +101,7 @@ TEST(AutotuneVision, LocatesAndMovesHomeWithinTwoMillimetres) {
 }
 
 TEST(AutotuneVision, MarkerHiddenForHalfASecondStops) {
-  VisionPoseSource vs(loadRobot("cube2"));
+  VisionPoseSource vs(cube2());
   VisionRig v(vs, 7, poseMmDeg(0, 60, 20, 0, 0, 0));
   test::RuntimeRig& r = v.rig;
   r.run(1);
@@ -128,7 +134,7 @@ struct JumpingSource final : SimulatedPoseSource {
 };
 
 TEST(AutotuneVision, APoseJumpBeyondTheSpeedLimitStops) {
-  VisionPoseSource vs(loadRobot("cube2"));
+  VisionPoseSource vs(cube2());
   JumpingSource js(vs);
   VisionRig v(js, 9, poseMmDeg(-50, 0, -30, 0, 0, 0));
   test::RuntimeRig& r = v.rig;
@@ -144,7 +150,7 @@ TEST(AutotuneVision, APoseJumpBeyondTheSpeedLimitStops) {
 }
 
 TEST(AutotuneVision, ASecondRedSquareWithTheMarkerCoveredIsNoPose) {
-  VisionPoseSource vs(loadRobot("cube2"));
+  VisionPoseSource vs(cube2());
   VisionRig v(vs, 9, poseMmDeg(-50, 0, -30, 0, 0, 0));
   test::RuntimeRig& r = v.rig;
   r.run(1);

@@ -44,12 +44,8 @@ struct Device : test::RigLoop {
       backend = sim.get();
     }
     runtime = std::make_unique<Runtime>(m, *backend, options);
-    loop_model = &model;
-    loop_runtime = runtime.get();
-    loop_drive = backend;
-    loop_plant = plant;
-    loop_person = &person;
   }
+  Parts parts() override { return {&model, runtime.get(), backend, plant, &person}; }
   /// Distance of the true end-effector from the task's straight path (the tunnel's axis), and
   /// the largest commanded tension.
   void measure() override {

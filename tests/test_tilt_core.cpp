@@ -237,7 +237,7 @@ TEST(TiltCore, ShortJogsAtALimitAreSeparateDepartures) {
   long away = 0;
   for (int jog = 0; jog < 6; ++jog) {
     run(core, {true, false, true, false}, 600);    // 0.3 s up, the 0 deg switch still pressed
-    run(core, {false, false, true, false}, 1000);  // let go: ramps down to stand-by
+    run(core, {true, false, false, false}, 1000);  // let go: ramps down to stand-by
     ASSERT_EQ(core.state(), kStandBy) << "jog " << jog;
     away += 1200;
   }
@@ -254,12 +254,12 @@ TEST(TiltCore, RestartByTheWatchdogStartsInEmergency) {
   core.bootAfterFault(c);
   EXPECT_EQ(core.state(), kEmergency);
   EXPECT_EQ(core.fault(), kFaultRestart);
-  run(core, {true, false, false, false}, 4000);
+  run(core, {false, false, true, false}, 4000);  // up, commanded: ignored
   EXPECT_EQ(core.state(), kEmergency);
   EXPECT_EQ(core.duty(), 0);
   EXPECT_EQ(tiltBlinkHalfPeriod(kEmergency, kFaultRestart), 63);  // 2 kHz / (2 x 63): 16 Hz
   core.boot(c);
-  run(core, {true, false, false, false}, 10);
+  run(core, {false, false, true, false}, 10);
   EXPECT_EQ(core.state(), kUpIncreasing);
 }
 
