@@ -11,7 +11,8 @@ export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 # the preprocessor first (0.3-0.5 s per test source, measured); hits are the same direct-mode hits.
 export CCACHE_DEPEND="${CCACHE_DEPEND:-true}"
 # Paths under the checkout hash as relative ones: a second clone on the same machine reuses the
-# objects whose command lines differ only in where the clone is.
+# objects whose command lines differ only in where the clone is (not yet the library's and the
+# tests': their -D data-folder definitions hold the checkout's absolute path, which ccache keeps).
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 
 # stage NAME COMMAND...: runs COMMAND and records its wall seconds and the user+sys seconds of
