@@ -13,7 +13,9 @@ target_link_libraries(cablekit PUBLIC Eigen3::Eigen Threads::Threads PRIVATE yam
 target_include_directories(cablekit PRIVATE $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/common>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/cube2_board>
   $<BUILD_INTERFACE:${PROJECT_SOURCE_DIR}/firmware/cube2_board/sim>)
-target_compile_definitions(cablekit PRIVATE
+# The data folders' absolute paths go to the one source that reads them: the other objects' command
+# lines hold no path of this checkout, so ccache (CCACHE_BASEDIR) serves them to a second clone.
+set_property(SOURCE model/load.cpp APPEND PROPERTY COMPILE_DEFINITIONS
   CABLEKIT_SOURCE_DATA_DIR="${CABLEKIT_DATA_DIR}"
   CABLEKIT_INSTALL_DATA_DIR="${CABLEKIT_INSTALL_DATA_DIR}")
 set_target_properties(cablekit PROPERTIES POSITION_INDEPENDENT_CODE ON)
