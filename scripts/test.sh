@@ -11,8 +11,9 @@ export CCACHE_DIR="${CCACHE_DIR:-$HOME/.cache/ccache}"
 # the preprocessor first (0.3-0.5 s per test source, measured); hits are the same direct-mode hits.
 export CCACHE_DEPEND="${CCACHE_DEPEND:-true}"
 # Paths under the checkout hash as relative ones: a second clone on the same machine reuses the
-# objects whose command lines differ only in where the clone is (not yet the library's and the
-# tests': their -D data-folder definitions hold the checkout's absolute path, which ccache keeps).
+# objects whose command lines differ only in where the clone is (all but the few sources that
+# hold the checkout's data paths: model/load.cpp, the generated tests/test_paths.cpp, three
+# benchmarks).
 export CCACHE_BASEDIR="${CCACHE_BASEDIR:-$PWD}"
 
 # stage NAME COMMAND...: runs COMMAND and records its wall seconds and the user+sys seconds of
