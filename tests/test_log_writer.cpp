@@ -4,6 +4,7 @@
 #include <fmt/format.h>
 #include <gtest/gtest.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -19,10 +20,12 @@ namespace {
 using test::LogScratch;
 using test::numberedSample;
 
-/// A store whose appends take `delay` (a disk that stalls), forwarding to another.
+/// A store whose appends take `delay` (a disk that stalls) and refuse the first `refusals`
+/// (a full disk, a lock held elsewhere: the store's error, nothing written), forwarding to another.
 class SlowStore final : public SessionStore {
  public:
-  SlowStore(SessionStore& s, std::chrono::milliseconds delay) : s_(s), delay_(delay) {}
+  SlowStore(SessionStore& s, std::chrono::milliseconds delay, long refusals = 0)
+      : s_(s), delay_(delay), refusals_(refusals) {}
   long addPatient(const std::string& n) override { return s_.addPatient(n); }
   std::optional<Patient> findPatient(const std::string& n) override { return s_.findPatient(n); }
   std::vector<Patient> patients() override { return s_.patients(); }
@@ -32,6 +35,10 @@ class SlowStore final : public SessionStore {
   void endSession(long s, SessionState st) override { s_.endSession(s, st); }
   void append(long s, std::span<const LogSample> x, std::span<const LogEvent> e) override {
     std::this_thread::sleep_for(delay_);
+    if (refused_ < refusals_) {
+      ++refused_;
+      throw Error("log.db: database or disk is full");
+    }
     s_.append(s, x, e);
   }
   void addMeasure(long s, const LogMeasure& m) override { s_.addMeasure(s, m); }
@@ -44,6 +51,7 @@ class SlowStore final : public SessionStore {
  private:
   SessionStore& s_;
   std::chrono::milliseconds delay_;
+  long refusals_, refused_ = 0;
 };
 
 /// The numbered events the producers queue: "event k".
@@ -133,11 +141,74 @@ TEST(LogWriter, StalledStoreDropsSamplesNeverEvents) {
   expectNumberedEvents(disk, session, (n + 499) / 500 * 500, 500);
   EXPECT_EQ(measure(disk, session, "samples_dropped"), static_cast<double>(c.dropped));
   bool reported = false;
-  for (const LogEvent& e : disk.events(session))
-    reported |= e.sourceText() == "log" &&
-                e.message().find(fmt::format("{} of {} samples dropped", c.dropped, c.pushed)) !=
-                    std::string_view::npos;
+  double last = 0;  // the newest time written before the note
+  for (const LogSample& x : disk.samples(session)) last = std::max(last, x.time);
+  for (const LogEvent& e : disk.events(session)) {
+    if (e.sourceText() != "log") {
+      last = std::max(last, e.time);
+      continue;
+    }
+    const bool note = e.message().find(fmt::format("{} of {} samples dropped", c.dropped,
+                                                   c.pushed)) != std::string_view::npos;
+    reported |= note;
+    if (note) {
+      EXPECT_EQ(e.time, last) << "the note is dated at the end of what was written";
+    }
+  }
   EXPECT_TRUE(reported);
+}
+
+TEST(LogWriter, ARefusedBatchIsCommittedWhenTheStoreRecovers) {
+  LogScratch dir("log_writer_refused");
+  SqliteStore disk(dir.file("log.db"));
+  SlowStore store(disk, std::chrono::milliseconds(0), 6);  // six refusals, then it takes them
+  const long session = store.beginSession(0, "cube2");
+  SessionWriterOptions o;
+  o.sample_rate = 1000;  // every sample
+  o.commit_interval = 0.01;
+  SessionWriter w(store, session, o);
+  const long n = 3000;
+  for (long k = 0; k < n; ++k) {
+    w.sample(numberedSample(k));
+    if (k % 100 == 0) w.event(numberedEvent(k));
+    if (k % 50 == 0) std::this_thread::sleep_for(std::chrono::milliseconds(2));  // over refusals
+  }
+  w.finish(SessionState::Completed);
+  const SessionWriterCounters c = w.counters();
+  EXPECT_EQ(c.failed_commits, 6);
+  EXPECT_EQ(c.dropped, 0);
+  EXPECT_EQ(c.written, n);
+  const auto rows = disk.samples(session);
+  ASSERT_EQ(static_cast<long>(rows.size()), n);  // each once, in order
+  for (long k = 0; k < n; ++k) ASSERT_EQ(rows[k].time, numberedSample(k).time) << k;
+  expectNumberedEvents(disk, session, n, 100);
+  EXPECT_EQ(disk.session(session)->status, SessionState::Completed);
+}
+
+TEST(LogWriter, AStoreThatKeepsRefusingFailsTheFinishWithItsReason) {
+  LogScratch dir("log_writer_refusing");
+  SqliteStore disk(dir.file("log.db"));
+  SlowStore store(disk, std::chrono::milliseconds(0), 1L << 40);
+  const long session = store.beginSession(0, "cube2");
+  SessionWriterOptions o;
+  o.commit_interval = 0.01;
+  o.finish_retry = 0.2;
+  SessionWriter w(store, session, o);
+  for (long k = 0; k < 500; ++k) w.sample(numberedSample(k));
+  w.event(numberedEvent(0));
+  try {
+    w.finish(SessionState::Completed);
+    ADD_FAILURE() << "finish() returned on a store that refuses every batch";
+  } catch (const Error& x) {
+    const std::string m = x.what();
+    EXPECT_NE(m.find("database or disk is full"), std::string::npos) << m;
+    EXPECT_NE(m.find("still failing after 0.2 s"), std::string::npos) << m;
+    EXPECT_NE(m.find("50 samples and 1 events not written"), std::string::npos) << m;
+  }
+  EXPECT_GE(w.counters().failed_commits, 2);
+  EXPECT_EQ(w.counters().written, 0);
+  o.finish_retry = -1;
+  EXPECT_THROW(SessionWriter(store, session, o), Error);
 }
 
 TEST(LogWriter, KeepsThePrescriptionsRate) {

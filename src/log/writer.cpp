@@ -3,6 +3,7 @@
 
 #include <fmt/format.h>
 
+#include <algorithm>
 #include <chrono>
 #include <cmath>
 #include <cstdio>
@@ -13,11 +14,12 @@ namespace cablekit {
 
 SessionWriter::SessionWriter(SessionStore& store, long session, SessionWriterOptions options)
     : store_(store), session_(session), opt_(std::move(options)) {
-  if (!(opt_.control_rate > 0) || !(opt_.sample_rate > 0) || !(opt_.commit_interval > 0))
+  if (!(opt_.control_rate > 0) || !(opt_.sample_rate > 0) || !(opt_.commit_interval > 0) ||
+      !(opt_.finish_retry >= 0))
     throw Error(fmt::format(
         "session writer: control_rate {} Hz, sample_rate {} Hz and commit_interval {} s must be "
-        "> 0",
-        opt_.control_rate, opt_.sample_rate, opt_.commit_interval));
+        "> 0, finish_retry {} s >= 0",
+        opt_.control_rate, opt_.sample_rate, opt_.commit_interval, opt_.finish_retry));
   every_ = std::max(1L, std::lround(opt_.control_rate / opt_.sample_rate));
   samples_ = std::make_unique<SpscQueue<LogSample, kSampleSlots>>();
   events_ = std::make_unique<SpscQueue<LogEvent, kEventSlots>>();
@@ -50,20 +52,31 @@ bool SessionWriter::event(const LogEvent& e) noexcept {
   return false;
 }
 
-void SessionWriter::drain() {
-  // Events first: their queue never waits behind samples.
-  event_batch_.clear();
+bool SessionWriter::drain() {
+  // Events first: their queue never waits behind samples. A batch the store refused is still in
+  // batch_ and event_batch_; what arrived since joins it, up to the queues' sizes.
   LogEvent e;
   while (event_batch_.size() < kEventSlots && events_->pop(e)) event_batch_.push_back(e);
-  batch_.clear();
   LogSample s;
   while (batch_.size() < kSampleSlots && samples_->pop(s)) batch_.push_back(s);
-  if (batch_.empty() && event_batch_.empty()) return;
-  store_.append(session_, batch_, event_batch_);
+  if (batch_.empty() && event_batch_.empty()) return true;
+  try {
+    store_.append(session_, batch_, event_batch_);
+  } catch (const Error& x) {  // the store rolled the transaction back: try it again later
+    failed_commits_.fetch_add(1);
+    std::lock_guard lock(wake_mutex_);
+    last_error_ = x.what();
+    return false;
+  }
+  if (!batch_.empty()) last_time_ = std::max(last_time_, batch_.back().time);
+  if (!event_batch_.empty()) last_time_ = std::max(last_time_, event_batch_.back().time);
   written_.fetch_add(static_cast<long>(batch_.size()));
   events_written_.fetch_add(static_cast<long>(event_batch_.size()));
   commits_.fetch_add(1);
+  batch_.clear();
+  event_batch_.clear();
   if (opt_.on_commit) opt_.on_commit(written_.load(), events_written_.load());
+  return true;
 }
 
 void SessionWriter::run() {
@@ -74,11 +87,26 @@ void SessionWriter::run() {
         std::unique_lock lock(wake_mutex_);
         wake_.wait_for(lock, interval, [this] { return stop_.load(); });
       }
-      const bool last = stop_.load();
-      drain();
-      if (last) {
-        while (!samples_->empty() || !events_->empty()) drain();
-        return;
+      if (!stop_.load()) {
+        drain();
+        continue;
+      }
+      // Stopping: commit what is queued, retrying a refusing store for finish_retry seconds.
+      const auto give_up = std::chrono::steady_clock::now() +
+                           std::chrono::duration_cast<std::chrono::steady_clock::duration>(
+                               std::chrono::duration<double>(opt_.finish_retry));
+      for (;;) {
+        const bool ok = drain();
+        if (ok && samples_->empty() && events_->empty()) return;
+        if (ok) continue;
+        if (std::chrono::steady_clock::now() >= give_up) {
+          std::lock_guard lock(wake_mutex_);
+          error_ = fmt::format(
+              "{} (still failing after {} s; at least {} samples and {} events not written)",
+              last_error_, opt_.finish_retry, batch_.size(), event_batch_.size());
+          return;
+        }
+        std::this_thread::sleep_for(interval);
       }
     }
   } catch (const std::exception& x) {
@@ -106,6 +134,7 @@ void SessionWriter::finish(SessionState status) {
   store_.addMeasure(session_, {"samples_dropped", static_cast<double>(c.dropped), "samples"});
   if (c.dropped > 0 || c.events_lost > 0) {
     LogEvent e;
+    e.time = last_time_;  // at the end of what was written
     e.kind = LogEventKind::Info;
     e.set("log", fmt::format("{} of {} samples dropped (queue full){}", c.dropped, c.pushed,
                              c.events_lost ? fmt::format(", {} events lost", c.events_lost)
@@ -124,6 +153,7 @@ SessionWriterCounters SessionWriter::counters() const noexcept {
   c.events = events_written_.load();
   c.events_lost = events_lost_.load();
   c.commits = commits_.load();
+  c.failed_commits = failed_commits_.load();
   return c;
 }
 

@@ -24,6 +24,9 @@ struct SessionWriterOptions {
   double control_rate = 1000.0;   ///< Rate of the calls to sample() (Hz).
   double sample_rate = 100.0;     ///< Rate of the samples kept (Hz); every round(control/sample)th.
   double commit_interval = 0.05;  ///< Time between the writer's transactions (s).
+  /// How long finish() goes on retrying a store that fails before it gives up (s). During the
+  /// session a failed batch is kept and retried at every interval, however long the store fails.
+  double finish_retry = 5.0;
   /// Called on the writer thread after each commit with the samples and events committed so far.
   std::function<void(long samples, long events)> on_commit;
 };
@@ -37,11 +40,13 @@ struct SessionWriterCounters {
   long events = 0;       ///< Events committed.
   long events_lost = 0;  ///< Events whose queue was full (0 unless the store stalls for seconds).
   long commits = 0;      ///< Transactions.
+  long failed_commits = 0;  ///< Transactions the store refused (busy, I/O, a full disk); retried.
 };
 
 /// Samples and events of one session on their way to a store; starts its thread on construction.
 /// sample() is called from one thread (the control loop), event() from one thread (it may be
-/// another); each queue has one producer.
+/// another); each queue has one producer. A batch the store refuses is kept and committed again
+/// (the store's transaction is all or nothing), so a store that recovers loses nothing.
 class SessionWriter {
  public:
   static constexpr std::size_t kSampleSlots = 8192;  ///< Sample queue (8 s at 1 kHz).
@@ -62,6 +67,8 @@ class SessionWriter {
   bool event(const LogEvent& e) noexcept;
   /// Stops the thread after committing everything queued, adds the measures samples_written and
   /// samples_dropped (and an event when samples were dropped) and ends the session with `status`.
+  /// Throws cablekit::Error naming the store's last failure and what was not written when the
+  /// store still fails after finish_retry seconds.
   void finish(SessionState status);
   /// A snapshot of the counters.
   SessionWriterCounters counters() const noexcept;
@@ -69,7 +76,7 @@ class SessionWriter {
 
  private:
   void run();
-  void drain();
+  bool drain();  // false when the store refused the batch (kept for the next try)
   void stop();
 
   SessionStore& store_;
@@ -81,13 +88,15 @@ class SessionWriter {
   std::vector<LogSample> batch_;
   std::vector<LogEvent> event_batch_;
   std::atomic<long> offered_{0}, pushed_{0}, dropped_{0}, written_{0}, events_written_{0},
-      events_lost_{0}, commits_{0};
+      events_lost_{0}, commits_{0}, failed_commits_{0};
   std::atomic<bool> stop_{false};
   std::mutex wake_mutex_;
   std::condition_variable wake_;
   std::thread thread_;
   bool finished_ = false;
-  std::string error_;  // the writer thread's failure, rethrown by finish()
+  std::string error_;       // the writer thread's failure, rethrown by finish()
+  std::string last_error_;  // the store's last refusal (under wake_mutex_)
+  double last_time_ = 0;    // the newest time committed (writer thread; read after the join)
 };
 
 /// The log event of a runtime event (transitions and faults from "runtime", commands' outcomes
