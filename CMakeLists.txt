@@ -46,8 +46,10 @@ find_package(tinyxml2 REQUIRED)
 # SQLite 3 (Debian libsqlite3-dev, CMake's FindSQLite3): the session log (docs/log.md).
 find_package(SQLite3 REQUIRED)
 # OpenCV 4.6 (Debian libopencv-dev, libopencv-contrib-dev for ArUco): the vision pose source.
-find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco)
-set(CABLEKIT_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco)
+# videoio: VideoCapture for a real webcam (V4L2), video files and image sequences.
+find_package(OpenCV 4 REQUIRED COMPONENTS core imgproc imgcodecs calib3d aruco videoio)
+set(CABLEKIT_OPENCV_LIBS opencv_core opencv_imgproc opencv_imgcodecs opencv_calib3d opencv_aruco
+    opencv_videoio)
 
 add_library(cablekit_warnings INTERFACE)
 target_compile_options(cablekit_warnings INTERFACE -Wall -Wextra -Wpedantic

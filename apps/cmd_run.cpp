@@ -21,6 +21,7 @@
 #include <vector>
 
 #include "cablekit/control/force_control.hpp"
+#include "cablekit/device/camera_pose_source.hpp"
 #include "cablekit/device/canopen_backend.hpp"
 #include "cablekit/device/realtime.hpp"
 #include "cablekit/device/runtime.hpp"
@@ -70,7 +71,8 @@ struct RunArgs {
   std::string db;                     ///< Session log (docs/log.md); empty: none.
   std::string patient;                ///< The log's patient (with db).
   double sample_rate = 100.0;         ///< The log's samples (Hz).
-  std::string pose_source = "noisy";  ///< The simulated pose source: noisy or vision.
+  std::string pose_source = "noisy";  ///< noisy or vision (simulated), camera:SPEC (hardware).
+  std::string camera;                 ///< camera:SPEC: its calibration (default cube2_webcam).
 };
 
 /// One step of the script: a host command, a wait, or a simulated person's action.
@@ -407,15 +409,39 @@ int cmdRun(const RunArgs& a) {
   if (!(std::isfinite(a.encoder_offset) && a.encoder_offset >= 0))
     throw Error(fmt::format("--encoder-offset {}: must be >= 0 (turns)", a.encoder_offset));
   std::unique_ptr<VisionPoseSource> vision;  // the camera in the loop (docs/vision.md)
+  std::unique_ptr<CameraPoseSource> camera;  // a real camera on its own thread
+  const bool cameraSource = a.pose_source.rfind("camera:", 0) == 0;
+  if (!a.camera.empty() && !cameraSource)
+    throw Error(fmt::format("--camera {}: only with --pose-source camera:SPEC", a.camera));
   if (a.pose_source == "vision") {
     vision = std::make_unique<VisionPoseSource>(model);
     so.pose_source = PoseSourceKind::Vision;
     so.vision = vision.get();
+  } else if (cameraSource) {
+    if (a.backend == "sim" || a.backend == "serial:sim" || a.backend == "canopen:virtual")
+      throw Error(fmt::format(
+          "--pose-source {}: a real camera's frames would not follow the simulated device of "
+          "--backend {}; use --pose-source vision (rendered frames) there, or a hardware "
+          "backend (serial:PATH, canopen:IFACE) with the camera",
+          a.pose_source, a.backend));
+    CameraPoseOptions co;
+    co.device = a.pose_source.substr(7);
+    if (!a.camera.empty()) co.camera = a.camera;
+    try {
+      camera = std::make_unique<CameraPoseSource>(model, co);
+    } catch (const Error& e) {
+      throw Error(fmt::format("--pose-source {}: {}", a.pose_source, e.what()));
+    }
   } else if (a.pose_source != "noisy") {
-    throw Error(fmt::format("--pose-source {}: expected noisy or vision", a.pose_source));
+    throw Error(
+        fmt::format("--pose-source {}: expected noisy, vision or camera:SPEC (a V4L2 "
+                    "device index such as 0, a video file or an image sequence)",
+                    a.pose_source));
   }
   RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start),
                                    {period, ro.controller.dc_motor});
+  std::optional<CameraPoseBackend> withCamera;  // the drives, then the camera's latest frame
+  if (camera) withCamera.emplace(*device.drives, *camera);
   std::vector<FaultInjection> injections;
   for (const auto& t : a.inject) {
     BusFaultInjection bus;
@@ -433,7 +459,7 @@ int cmdRun(const RunArgs& a) {
     device.plant->inject(injections.back());
   }
   if (device.canopen) device.canopen->start();
-  DriveBackend& backend = *device.drives;
+  DriveBackend& backend = withCamera ? static_cast<DriveBackend&>(*withCamera) : *device.drives;
   Runtime rt(model, backend, ro);
   // Script.
   std::unique_ptr<std::istream> file;
@@ -678,6 +704,7 @@ int cmdRun(const RunArgs& a) {
     }
     for (int i = 0; i < 10 && !diverged; ++i) runCycle(false), drain();
   } else {
+    if (camera) camera->start();  // its thread reads frames at the camera's own rate
     // Wall-clock time: the loop thread runs the cycles; the steps are fed between them.
     std::vector<Step> steps;
     std::vector<HostCommand> commands;  // prepared before the first cycle
@@ -720,6 +747,7 @@ int cmdRun(const RunArgs& a) {
           return rt.cycles() < waitUntil + 10 && !diverged;
         },
         rtSetup);
+    if (camera) camera->stop();
     drain();
     if (timedOut && !a.json) fmt::print("{}\n", timeoutText);
   }
@@ -779,6 +807,17 @@ int cmdRun(const RunArgs& a) {
             {"reconnects", l.reconnects},
             {"board_rx_errors", l.board_rx_errors}};
   };
+  // The camera's counters (null without --pose-source camera:SPEC).
+  auto cameraSummary = [&]() -> json {
+    if (!camera) return nullptr;
+    const CameraPose p = camera->latest();
+    return {{"device", camera->options().device},
+            {"frames", p.frames},
+            {"located", p.located},
+            {"not_found", p.not_found},
+            {"stale", camera->staleFrames()},
+            {"ended", p.ended}};
+  };
   // A run that ends in emergency did not end well, even where the stop was the expected answer
   // to an injected fault ("injected_detected" says whether every injection was seen).
   const bool stopped = rt.state() == DeviceState::Emergency;
@@ -818,6 +857,7 @@ int cmdRun(const RunArgs& a) {
                  {"ended_in_emergency", stopped},
                  {"simulation_failed", diverged},
                  {"serial", serialSummary()},
+                 {"camera", cameraSummary()},
                  {"log", logged},
                  {"ok", ok}}}});
   } else {
@@ -844,6 +884,12 @@ int cmdRun(const RunArgs& a) {
                  serial->path(), toString(serial->linkState()), serial->stats().frames,
                  serial->stats().errors, serial->stats().bad_crc, serial->stats().lost,
                  serial->stats().resyncs);
+    if (camera) {
+      const CameraPose p = camera->latest();
+      fmt::print("camera {}: {} frames, {} located, {} not found, {} stale{}\n",
+                 camera->options().device, p.frames, p.located, p.not_found, camera->staleFrames(),
+                 p.ended ? " (the capture ended)" : "");
+    }
     if (unexpected) fmt::print("a fault that was not injected was detected\n");
     if (stopped) fmt::print("NOT OK: the run ended in emergency\n");
     if (diverged)
@@ -892,9 +938,14 @@ void addRunCommands(CLI::App& app, int& rc) {
       ->capture_default_str();
   c->add_option("--seed", a->seed, "seed of the simulated device")->capture_default_str();
   c->add_option("--pose-source", a->pose_source,
-                "the simulated device's pose source: noisy (the true pose plus pose_noise) or "
-                "vision (frames rendered through cube2_webcam and located, docs/vision.md)")
+                "the pose source: noisy (the simulated device's true pose plus pose_noise), "
+                "vision (frames rendered through cube2_webcam and located, docs/vision.md), or "
+                "camera:SPEC on hardware backends (a real camera: a V4L2 device index such as 0, "
+                "a video file or an image sequence)")
       ->capture_default_str();
+  c->add_option("--camera", a->camera,
+                "with --pose-source camera:SPEC: its OpenCV calibration file or built-in camera "
+                "(default cube2_webcam)");
   c->add_option("--max-time", a->max_time, "stop the run after this simulated time (s)")
       ->capture_default_str();
   c->add_option("--db", a->db, "log the session in this SQLite file (docs/log.md)");

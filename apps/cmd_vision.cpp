@@ -1,7 +1,7 @@
 // cablekit vision: the vision pose source of CUBE^2 (docs/vision.md): locate the marker in an
 // image (the paper's similarity method or solvePnP), render what the camera sees of a robot,
 // calibrate a camera from chessboard images, render a calibration set, and sweep the workspace
-// with rendered frames for the pipeline's accuracy.
+// with rendered frames for the pipeline's accuracy, and watch a camera or a video frame by frame.
 #include <fmt/format.h>
 
 #include <CLI/CLI.hpp>
@@ -14,6 +14,7 @@
 #include <vector>
 
 #include "cablekit/cablekit.hpp"
+#include "cablekit/device/camera_pose_source.hpp"
 #include "commands.hpp"
 #include "common.hpp"
 #include "format.hpp"
@@ -35,6 +36,8 @@ struct VisionArgs {
   bool no_orientations = false, no_subpixel = false;
   unsigned long long seed = 1;
   int views = 12, distortion_terms = 5, poses = 200, burst = 1, hidden = 20;
+  std::string video;  ///< watch: a V4L2 device index or a VideoCapture path or pattern.
+  long frames = 0;    ///< watch: frames to read (0: until the capture ends).
   double max_noise = 5, max_blur = 1.5, min_light = 0.35, max_light = 1.6;
 };
 
@@ -466,6 +469,59 @@ int cmdSweep(const VisionArgs& a) {
   return 0;
 }
 
+int cmdWatch(const VisionArgs& a) {
+  if (a.frames < 0) throw Error(fmt::format("--frames {}: must be >= 0 (0: to the end)", a.frames));
+  const RobotModel r = loadRobot(a.robot.empty() ? "cube2" : a.robot);
+  CameraPoseOptions o;
+  o.device = a.video;
+  o.camera = a.camera;
+  o.marker = markerFor(a);
+  std::optional<CameraFrameLocator> loc;
+  try {
+    loc.emplace(r, o);
+  } catch (const Error& e) {
+    throw Error(fmt::format("SPEC: {}", e.what()));
+  }
+  if (!a.json) {
+    fmt::print("watching {} with camera {} for {} on {}{}\n", a.video, loc->camera().name,
+               toString(o.marker), r.name(),
+               loc->controls().empty() ? "" : fmt::format(" (controls: {})", loc->controls()));
+  }
+  CameraPose p;
+  double t0 = -1;
+  while ((a.frames == 0 || p.frames < a.frames) && loc->next(p)) {
+    if (t0 < 0) t0 = p.capture_time;
+    const double t = p.capture_time - t0;
+    if (a.json) {
+      const json j = {{"frame", p.frame},
+                      {"t", t},
+                      {"found", p.found},
+                      {"platform", p.found ? poseJson(r, p.platform) : json(nullptr)},
+                      {"confidence", p.confidence},
+                      {"reason", p.found ? json(nullptr) : json(std::string(p.reason.data()))}};
+      printJsonLine(j);
+    } else if (p.found) {
+      fmt::print("frame {:>5}  t={:>8.3f} s  {}  confidence {}\n", p.frame, t,
+                 poseText(r, p.platform), num(p.confidence, 3));
+    } else {
+      fmt::print("frame {:>5}  t={:>8.3f} s  not found: {}\n", p.frame, t, p.reason.data());
+    }
+  }
+  if (a.json) {
+    const json j = {{"summary",
+                     {{"frames", p.frames},
+                      {"located", p.located},
+                      {"not_found", p.not_found},
+                      {"ended", p.ended},
+                      {"controls", loc->controls()}}}};
+    printJsonLine(j);
+  } else {
+    fmt::print("{} frames, {} located, {} not found{}\n", p.frames, p.located, p.not_found,
+               p.ended ? " (the capture ended)" : "");
+  }
+  return p.located > 0 ? 0 : 1;
+}
+
 void addMarkerOptions(CLI::App* c, VisionArgs& a) {
   c->add_option("--marker", a.marker,
                 "red-square (default) or aruco:DICT:ID (e.g. aruco:DICT_4X4_50:7)");
@@ -507,6 +563,20 @@ void addVisionCommands(CLI::App& app, int& rc) {
                    "the paper's contour only: its moments' centroid and minAreaRect's width");
   locate->add_flag("--json", a->json, "print one JSON document (m, rad, px)");
   locate->callback([a, &rc] { rc = cmdLocate(*a); });
+
+  auto* watch = v->add_subcommand(
+      "watch", "locate the platform in every frame of a camera, a video or an image sequence");
+  watch
+      ->add_option("SPEC", a->video,
+                   "a V4L2 device index (0: /dev/video0), a video file, or an image sequence "
+                   "such as dir/frame_%04d.png")
+      ->required();
+  addCameraOption(watch, *a);
+  addMarkerOptions(watch, *a);
+  watch->add_option("--robot", a->robot, "the robot carrying the marker (default cube2)");
+  watch->add_option("--frames", a->frames, "stop after N frames (default 0: to the end)");
+  watch->add_flag("--json", a->json, "JSON lines: one per frame (m, rad), then a summary");
+  watch->callback([a, &rc] { rc = cmdWatch(*a); });
 
   auto* render = v->add_subcommand("render", "draw what the camera sees of a robot at a pose");
   render->add_option("ROBOT", a->robot, "built-in robot name or .yaml file")->required();

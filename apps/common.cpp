@@ -241,6 +241,10 @@ void printJson(const json& j) {
   std::cout << withoutNegativeZero(j).dump(2) << "\n";
 }
 
+void printJsonLine(const json& j) {
+  std::cout << withoutNegativeZero(j).dump() << "\n";
+}
+
 /// Tension limits of every cable.
 std::pair<CableVector, CableVector> tensionLimits(const RobotModel& r) {
   CableVector lo(r.numCables()), hi(r.numCables());

@@ -42,6 +42,8 @@ nlohmann::json robotSummary(const RobotModel& r);
 nlohmann::json robotJson(const RobotModel& r);
 /// Prints a JSON document, indented, on stdout.
 void printJson(const nlohmann::json& j);
+/// Prints j on one line (JSON lines), without -0.0.
+void printJsonLine(const nlohmann::json& j);
 /// Tension limits (f_min, f_max) of every cable.
 std::pair<CableVector, CableVector> tensionLimits(const RobotModel& r);
 

@@ -93,6 +93,11 @@ add_executable(cablekit_serial_alloc_tests alloc/test_serial_no_heap.cpp)
 target_link_libraries(cablekit_serial_alloc_tests PRIVATE cablekit::cablekit GTest::gtest
                       GTest::gtest_main cablekit_warnings)
 gtest_discover_tests(cablekit_serial_alloc_tests DISCOVERY_TIMEOUT 60)
+# The camera pose source's reader while its thread works, likewise.
+add_executable(cablekit_camera_alloc_tests alloc/test_camera_no_heap.cpp)
+target_link_libraries(cablekit_camera_alloc_tests PRIVATE cablekit::cablekit GTest::gtest
+                      GTest::gtest_main cablekit_warnings)
+gtest_discover_tests(cablekit_camera_alloc_tests DISCOVERY_TIMEOUT 60)
 
 endif()
 

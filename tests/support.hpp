@@ -108,4 +108,15 @@ inline double bruteForceIsotropicForce(const Eigen::MatrixXd& A, double f_min, d
   return std::max(0.0, d);
 }
 
+/// The message of the cablekit::Error that f throws ("" when it does not throw).
+template <class F>
+std::string errorOf(F&& f) {
+  try {
+    f();
+  } catch (const Error& e) {
+    return e.what();
+  }
+  return {};
+}
+
 }  // namespace cablekit::test

@@ -1,6 +1,8 @@
 // `cablekit vision` as a user runs it (issue 13, "Commands"): render a frame and locate the
 // marker in it (pnp and the paper's similarity method), render chessboards and calibrate from
-// them, ArUco markers, "not found" with exit status 1, and errors naming the bad file or option.
+// them, ArUco markers, "not found" with exit status 1, errors naming the bad file or option, and
+// `vision watch` over an image sequence, the camera pose source of `run` refused where it cannot
+// work.
 #include <gtest/gtest.h>
 
 #include <unistd.h>
@@ -8,7 +10,9 @@
 #include <cmath>
 #include <filesystem>
 #include <nlohmann/json.hpp>
+#include <sstream>
 #include <string>
+#include <vector>
 
 #include "cli_run.hpp"
 
@@ -171,4 +175,82 @@ TEST(CliVision, ErrorsNameTheBadFileOrOption) {
     EXPECT_EQ(r.status, 2) << c.args << "\n" << r.out;
     EXPECT_NE(r.out.find(c.expect), std::string::npos) << c.args << "\n" << r.out;
   }
+}
+
+TEST(CliVision, WatchLocatesEveryFrameOfAnImageSequence) {
+  Scratch s;
+  const std::vector<std::string> poses = {"0,0,0,0,0,0", "30,-20,15,2,-3,4", "-45,25,-30,-2,2,-5"};
+  for (size_t k = 0; k < poses.size(); ++k)
+    runJson("vision render cube2 --pose " + poses[k] + " --mm-deg --noise 2 --blur 0.5 --seed " +
+            std::to_string(k + 1) + " --out " + (s / ("frame_000" + std::to_string(k) + ".png")) +
+            " --json");
+  const std::string seq = s / "frame_%04d.png";
+  const CliRun r = run("vision watch " + seq + " --json", false);
+  ASSERT_EQ(r.status, 0) << r.out;
+  std::vector<json> lines;
+  size_t at = 0;
+  while (at < r.out.size()) {
+    const size_t nl = r.out.find('\n', at);
+    lines.push_back(json::parse(r.out.substr(at, nl - at)));
+    at = nl + 1;
+  }
+  ASSERT_EQ(lines.size(), poses.size() + 1);
+  for (size_t k = 0; k < poses.size(); ++k) {
+    const json& j = lines[k];
+    EXPECT_EQ(j["frame"].get<long>(), static_cast<long>(k));
+    ASSERT_TRUE(j["found"].get<bool>()) << j.dump();
+    std::vector<double> v;
+    std::stringstream in(poses[k]);
+    for (std::string x; std::getline(in, x, ',');) v.push_back(std::stod(x));
+    // One frame at noise 2: a few millimetres and a degree or so (docs/vision.md, "Accuracy").
+    EXPECT_NEAR(j["platform"]["x"].get<double>(), v[0] / 1000, 3e-3) << k;
+    EXPECT_NEAR(j["platform"]["y"].get<double>(), v[1] / 1000, 3e-3) << k;
+    EXPECT_NEAR(j["platform"]["z"].get<double>(), v[2] / 1000, 3e-3) << k;
+    EXPECT_NEAR(j["platform"]["yaw"].get<double>(), v[5] * M_PI / 180, 1.5 * M_PI / 180) << k;
+  }
+  const json& sum = lines.back()["summary"];
+  EXPECT_EQ(sum["frames"].get<long>(), 3);
+  EXPECT_EQ(sum["located"].get<long>(), 3);
+  EXPECT_TRUE(sum["ended"].get<bool>());
+  // --frames stops early; the text names each frame.
+  const CliRun two = run("vision watch " + seq + " --frames 2");
+  EXPECT_EQ(two.status, 0) << two.out;
+  EXPECT_NE(two.out.find("frame     1"), std::string::npos) << two.out;
+  EXPECT_EQ(two.out.find("frame     2"), std::string::npos) << two.out;
+  EXPECT_NE(two.out.find("2 frames, 2 located, 0 not found"), std::string::npos) << two.out;
+}
+
+TEST(CliVision, WatchAndRunNameAMissingCameraOrAWrongCombination) {
+  CliRun r = run("vision watch /nonexistent-cablekit/frame_%04d.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("/nonexistent-cablekit/frame_%04d.png: no such folder"), std::string::npos)
+      << r.out;
+  r = run("vision watch x.png --frames -1");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--frames -1"), std::string::npos) << r.out;
+  // A real camera's frames would not follow a simulated device.
+  r = run("run cube2 --pose-source camera:0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--pose-source camera:0: a real camera's frames would not follow"),
+            std::string::npos)
+      << r.out;
+  r = run("run cube2 --backend serial:sim --pose-source camera:0");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("would not follow the simulated device"), std::string::npos) << r.out;
+  r = run("run cube2 --camera cam.yaml");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--camera cam.yaml: only with --pose-source camera:SPEC"), std::string::npos)
+      << r.out;
+  // On a hardware backend the camera is opened first, and a missing one named.
+  r =
+      run("run cube2 --backend serial:/dev/nonexistent-cablekit --realtime --pose-source "
+          "camera:/nonexistent-cablekit/f_%04d.png");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("--pose-source camera:/nonexistent-cablekit/f_%04d.png: camera "
+                       "/nonexistent-cablekit/f_%04d.png: no such folder"),
+            std::string::npos)
+      << r.out;
+  r = run("run cube2 --pose-source webcam");
+  EXPECT_EQ(r.status, 2);
+  EXPECT_NE(r.out.find("expected noisy, vision or camera:SPEC"), std::string::npos) << r.out;
 }

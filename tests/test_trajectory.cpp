@@ -15,6 +15,7 @@
 #include "cablekit/statics/exercise_check.hpp"
 #include "cablekit/trajectory/exercises.hpp"
 #include "cablekit/trajectory/trajectory.hpp"
+#include "support.hpp"
 
 using namespace cablekit;
 
@@ -514,16 +515,7 @@ namespace {
 
 const std::string kFixtures = std::string(CABLEKIT_TEST_DATA_DIR) + "/exercises";
 
-/// The message of the cablekit::Error that f throws ("" when it does not throw).
-template <class F>
-std::string errorOf(F&& f) {
-  try {
-    f();
-  } catch (const Error& e) {
-    return e.what();
-  }
-  return {};
-}
+using test::errorOf;
 
 #define EXPECT_HAS(text, part)                               \
   EXPECT_NE(std::string(text).find(part), std::string::npos) \

@@ -12,24 +12,16 @@
 #include <random>
 
 #include "cablekit/cablekit.hpp"
+#include "vision_rig.hpp"
 
 using namespace cablekit;
 namespace fs = std::filesystem;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180;
-
-const RobotModel& cube2() {
-  static const RobotModel r = loadRobot("cube2");
-  return r;
-}
-
-MarkerSpec redSquare() {
-  MarkerSpec m;
-  m.marker_to_platform = defaultMarkerMount(cube2());
-  return m;
-}
+using test::cube2;
+using test::kDeg;
+using test::redSquare;
 
 /// Best match of detected corners to the truth over the square's four relabellings (px).
 double cornerError(const MarkerDetection& d, const RenderTruth& t) {

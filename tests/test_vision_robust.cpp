@@ -10,23 +10,15 @@
 #include <random>
 
 #include "cablekit/cablekit.hpp"
+#include "vision_rig.hpp"
 
 using namespace cablekit;
 
 namespace {
 
-constexpr double kDeg = std::numbers::pi / 180;
-
-const RobotModel& cube2() {
-  static const RobotModel r = loadRobot("cube2");
-  return r;
-}
-
-MarkerSpec redSquare() {
-  MarkerSpec m;
-  m.marker_to_platform = defaultMarkerMount(cube2());
-  return m;
-}
+using test::cube2;
+using test::kDeg;
+using test::redSquare;
 
 void print(const char* name, const std::vector<double>& v, double scale, const char* unit) {
   const Distribution d = distribution(v);

@@ -7,17 +7,34 @@
 
 namespace cablekit {
 
+namespace detail {
+
+void setUpPoseSource(const RobotModel& robot, const std::string& camera_name, const char* who,
+                     CameraModel& camera, MarkerSpec& marker, DetectorOptions& detector) {
+  camera = loadCamera(camera_name);
+  if (const std::string e = camera.validate(); !e.empty())
+    throw Error(std::string(who) + ": camera " + camera_name + ": " + e);
+  if (isIdentity(marker.marker_to_platform)) marker.marker_to_platform = defaultMarkerMount(robot);
+  detector = detectorFor(robot, camera, marker);
+}
+
+MarkerLocation locateFrame(const RobotModel& robot, const CameraModel& camera,
+                           const MarkerSpec& marker, const DetectorOptions& detector,
+                           const Image& image, std::optional<Mat3>& prior) {
+  const MarkerDetection d = detectMarker(image, marker, detector);
+  MarkerLocation loc = locatePlatform(robot, camera, marker, d, detector, prior);
+  if (loc.found)
+    prior = loc.pose.marker_to_camera.rotation;
+  else if (loc.reason.empty())
+    loc.reason = d.reason;
+  return loc;
+}
+
+}  // namespace detail
+
 VisionPoseSource::VisionPoseSource(const RobotModel& robot, const VisionPoseSourceOptions& options)
-    : robot_(robot),
-      camera_(loadCamera(options.camera)),
-      marker_(options.marker),
-      render_(options.render),
-      seed_(options.render.seed) {
-  if (const std::string e = camera_.validate(); !e.empty())
-    throw Error("vision pose source: camera " + options.camera + ": " + e);
-  if (detail::isIdentity(marker_.marker_to_platform))
-    marker_.marker_to_platform = defaultMarkerMount(robot);
-  detector_ = detectorFor(robot, camera_, marker_);
+    : robot_(robot), marker_(options.marker), render_(options.render), seed_(options.render.seed) {
+  detail::setUpPoseSource(robot, options.camera, "vision pose source", camera_, marker_, detector_);
 }
 
 bool VisionPoseSource::measure(const SimulatorState& truth, Pose& measured) noexcept {
@@ -25,14 +42,12 @@ bool VisionPoseSource::measure(const SimulatorState& truth, Pose& measured) noex
   try {
     render_.seed = seed_ + static_cast<unsigned long long>(frames_);
     const Image im = renderScene(robot_, truth.pose, camera_, {marker_}, render_);
-    const MarkerDetection d = detectMarker(im, marker_, detector_);
-    const MarkerLocation loc = locatePlatform(robot_, camera_, marker_, d, detector_, prior_);
+    const MarkerLocation loc = detail::locateFrame(robot_, camera_, marker_, detector_, im, prior_);
     if (!loc.found) {
-      reason_ = loc.reason.empty() ? d.reason : loc.reason;
+      reason_ = loc.reason;
       return false;
     }
     reason_.clear();
-    prior_ = loc.pose.marker_to_camera.rotation;
     measured = loc.platform;
     ++found_;
     return true;

@@ -102,13 +102,18 @@ VisionSweepResult sweepWorkspace(const RobotModel& robot, const CameraModel& cam
       (platformTransform(robot, robot.home()) * marker.marker_to_platform).translation;
   const Mat3 prior = expectedMarkerRotation(robot, camera, marker, robot.home());
   const int nt = robot.dof() >= 3 && robot.motion() != MotionPattern::PlanarRigid ? 3 : 2;
-
-  for (int i = 0; i < o.poses; ++i) {
+  // A pose uniform in the workspace box (its orientations too unless o.orientations is off).
+  auto randomPose = [&] {
     Pose x = robot.home();
     for (int k = 0; k < robot.dof(); ++k)
       if (k < nt || o.orientations)
         x[k] =
             robot.workspaceMin()[k] + u(rng) * (robot.workspaceMax()[k] - robot.workspaceMin()[k]);
+    return x;
+  };
+
+  for (int i = 0; i < o.poses; ++i) {
+    const Pose x = randomPose();
     RenderOptions ro;
     const double lightLog =
         std::log(o.min_light) + u(rng) * (std::log(o.max_light) - std::log(o.min_light));
@@ -162,11 +167,7 @@ VisionSweepResult sweepWorkspace(const RobotModel& robot, const CameraModel& cam
 
   // The marker hidden: a hand over it (every other frame), or taken off with a red disc in view.
   for (int i = 0; i < o.hidden; ++i) {
-    Pose x = robot.home();
-    for (int k = 0; k < robot.dof(); ++k)
-      if (k < nt || o.orientations)
-        x[k] =
-            robot.workspaceMin()[k] + u(rng) * (robot.workspaceMax()[k] - robot.workspaceMin()[k]);
+    const Pose x = randomPose();
     RenderOptions ro;
     ro.noise = o.max_noise * u(rng);
     ro.blur = o.max_blur * u(rng);
