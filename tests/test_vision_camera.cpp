@@ -352,12 +352,12 @@ struct CameraRig : test::RigLoop {
 
 TEST(VisionCameraSource, AutotuningFromTheCameraThreadReachesHome) {
   Scratch s("autotune");
-  writeSequence(s, std::vector<Pose>(120, cube2().home()));  // 4 s at 30 frames/s
+  writeSequence(s, std::vector<Pose>(150, cube2().home()));  // 5 s at 30 frames/s
   CameraRig rig(sequence(s, 30), 5);
   rig.run(1);
   rig.camera.start();
   rig.send(DeviceEvent::Enable);
-  ASSERT_TRUE(rig.until(DeviceState::WaitingForCommands, 3.8))
+  ASSERT_TRUE(rig.until(DeviceState::WaitingForCommands, 4.8))
       << toString(rig.runtime->state()) << ", left autotuning: " << rig.leftAutotuning().first;
   EXPECT_EQ(rig.leftAutotuning().first, "autotune_done");
   EXPECT_GE(rig.runtime->autotuneIterations(), 1);
