@@ -202,10 +202,11 @@ TEST(CliVision, WatchLocatesEveryFrameOfAnImageSequence) {
     std::vector<double> v;
     std::stringstream in(poses[k]);
     for (std::string x; std::getline(in, x, ',');) v.push_back(std::stod(x));
-    // One frame at noise 2: a few millimetres and a degree or so (docs/vision.md, "Accuracy").
-    EXPECT_NEAR(j["platform"]["x"].get<double>(), v[0] / 1000, 3e-3) << k;
-    EXPECT_NEAR(j["platform"]["y"].get<double>(), v[1] / 1000, 3e-3) << k;
-    EXPECT_NEAR(j["platform"]["z"].get<double>(), v[2] / 1000, 3e-3) << k;
+    // One frame at noise 2: a few millimetres, the tilt's error through the marker's lever arm
+    // (docs/vision.md, "Accuracy": p95 3.2 mm, max 11.3 mm at noise up to 5).
+    EXPECT_NEAR(j["platform"]["x"].get<double>(), v[0] / 1000, 6e-3) << k;
+    EXPECT_NEAR(j["platform"]["y"].get<double>(), v[1] / 1000, 6e-3) << k;
+    EXPECT_NEAR(j["platform"]["z"].get<double>(), v[2] / 1000, 6e-3) << k;
     EXPECT_NEAR(j["platform"]["yaw"].get<double>(), v[5] * M_PI / 180, 1.5 * M_PI / 180) << k;
   }
   const json& sum = lines.back()["summary"];

@@ -73,12 +73,33 @@ std::vector<Pose> knownPoses() {
           poseMmDeg(-75, -10, 20, -2, -2, 8), poseMmDeg(55, -55, -25, 3, 3, -4)};
 }
 
-/// One frame's error bound at noise 2 (the one AutotuneVision uses): the marker's tilt error
-/// times its 148 mm lever arm dominates the platform's position (docs/vision.md, "Accuracy").
+/// One frame's error bound at noise 2: the marker's tilt error times its 148 mm lever arm
+/// dominates the platform's position, most where the marker faces the camera and IPPE's two
+/// solutions fit alike (docs/vision.md, "Accuracy": one frame at noise up to 5, p95 3.2 mm, max
+/// 11.3 mm; rotation p95 1.0 deg, max 4.3 deg).
 void expectNear(const Pose& located, const Pose& truth, long frame) {
-  EXPECT_LT((located.head(3) - truth.head(3)).norm(), 3 * mm) << "frame " << frame;
-  EXPECT_LT((located.tail(3) - truth.tail(3)).cwiseAbs().maxCoeff(), 1.5 * kDeg)
+  EXPECT_LT((located.head(3) - truth.head(3)).norm(), 6 * mm) << "frame " << frame;
+  EXPECT_LT((located.tail(3) - truth.tail(3)).cwiseAbs().maxCoeff(), 2.5 * kDeg)
       << "frame " << frame;
+}
+
+/// The results of the frames one by one (CameraFrameLocator, no thread): what the camera thread
+/// must publish, frame for frame, to the last bit.
+std::vector<CameraPose> oneByOne(const CameraPoseOptions& o) {
+  CameraFrameLocator loc(cube2(), o);
+  std::vector<CameraPose> v;
+  CameraPose p;
+  while (loc.next(p)) v.push_back(p);
+  return v;
+}
+
+/// The same frame's result from the thread and from oneByOne.
+void expectSame(const CameraPose& a, const CameraPose& b) {
+  EXPECT_EQ(a.frame, b.frame);
+  EXPECT_EQ(a.found, b.found) << a.frame;
+  EXPECT_EQ(a.confidence, b.confidence) << a.frame;
+  ASSERT_EQ(a.platform.size(), b.platform.size()) << a.frame;
+  for (int i = 0; i < a.platform.size(); ++i) EXPECT_EQ(a.platform[i], b.platform[i]) << a.frame;
 }
 
 CameraPoseOptions sequence(const Scratch& s, double rate) {
@@ -143,9 +164,11 @@ TEST(VisionCameraSource, ThreadPublishesEveryFramesPoseAtItsRate) {
   EXPECT_GE(last.capture_time - first.capture_time, (last.frame - first.frame) / 30.0 - 0.01);
   // A poll every 0.5 ms sees most frames (the machine is shared: not necessarily all).
   EXPECT_GE(seen.size(), poses.size() / 2);
+  const std::vector<CameraPose> ref = oneByOne(sequence(s, 0));
+  ASSERT_EQ(ref.size(), poses.size());
   for (const auto& [k, p] : seen) {
     ASSERT_TRUE(p.found) << k << ": " << p.reason.data();
-    expectNear(p.platform, poses[static_cast<size_t>(k)], k);
+    expectSame(p, ref[static_cast<size_t>(k)]);
   }
 }
 
@@ -158,6 +181,8 @@ TEST(VisionCameraSource, ReaderGetsWholeResultsWhileTheThreadWorks) {
   for (int r = 0; r < 4; ++r)
     for (const Pose& x : knownPoses()) poses.push_back(x);
   writeSequence(s, poses);
+  const std::vector<CameraPose> ref = oneByOne(sequence(s, 0));
+  ASSERT_EQ(ref.size(), poses.size());
   CameraPoseSource src(cube2(), sequence(s, 0));
   src.start();
   long prev = -1, reads = 0, repeats = 0;
@@ -169,7 +194,8 @@ TEST(VisionCameraSource, ReaderGetsWholeResultsWhileTheThreadWorks) {
     if (p.frame == prev) ++repeats;  // the thread is busy with the next: the last result again
     prev = p.frame;
     ASSERT_TRUE(p.found) << p.frame << ": " << p.reason.data();
-    expectNear(p.platform, poses[static_cast<size_t>(p.frame)], p.frame);
+    expectSame(p, ref[static_cast<size_t>(p.frame)]);
+    if (::testing::Test::HasFailure()) break;
   }
   std::printf("%ld reads while the thread located %zu frames, %ld of them the last result again\n",
               reads, poses.size(), repeats);
