@@ -234,8 +234,9 @@ TEST(VisionCameraSource, ResultsOlderThanTheBoundReadAsNoPose) {
   const CameraPose last = src.latest();
   EXPECT_TRUE(last.ended);
   EXPECT_TRUE(last.found);
+  src.read(r, cameraClock());  // the last frame, if the loop above ended before reading it
   src.read(r, cameraClock());
-  EXPECT_FALSE(r.pose_valid);  // already handed on
+  EXPECT_FALSE(r.pose_valid);  // handed on once, never again
 
   // A reader that missed the last frame and reads it after the bound: no pose, counted stale.
   CameraPoseSource late(cube2(), o);
