@@ -7,7 +7,8 @@ find_program(AVR_SIZE avr-size)
 find_program(AVR_OBJCOPY avr-objcopy)
 set(CUBE2_BOARD_SOURCES ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/avr/main.cpp
     ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/board_core.hpp
-    ${CMAKE_CURRENT_SOURCE_DIR}/common/cube2_protocol.hpp)
+    ${CMAKE_CURRENT_SOURCE_DIR}/common/cube2_protocol.hpp
+    ${CMAKE_CURRENT_SOURCE_DIR}/common/avr_startup.hpp)
 if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
   set(CUBE2_BOARD_ELF ${CMAKE_CURRENT_BINARY_DIR}/cube2_board.elf)
   set(CUBE2_BOARD_ELF ${CUBE2_BOARD_ELF} PARENT_SCOPE)
@@ -46,6 +47,7 @@ if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
             -P ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
     DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/tilt_drive/avr/main.cpp
             ${CMAKE_CURRENT_SOURCE_DIR}/tilt_drive/tilt_core.hpp
+            ${CMAKE_CURRENT_SOURCE_DIR}/common/avr_startup.hpp
             ${CMAKE_CURRENT_SOURCE_DIR}/cmake/avr_build.cmake
     COMMENT "avr-g++: Sophia-3 tilt drive firmware (ATmega328P)")
   add_custom_target(tilt_drive_firmware ALL DEPENDS ${TILT_DRIVE_ELF})

@@ -18,6 +18,7 @@
 #include <avr/io.h>
 #include <avr/wdt.h>
 
+#include "avr_startup.hpp"
 #include "board_core.hpp"
 
 namespace {
@@ -227,21 +228,12 @@ void setup(const cube2::BoardConfig& cfg) {
 
 }  // namespace
 
-// The reset cause, read before anything else and the watchdog stopped (avr-libc's advice).
-uint8_t mcusr_at_reset __attribute__((section(".noinit")));
-extern "C" void get_mcusr() __attribute__((naked, used, section(".init3")));
-extern "C" void get_mcusr() {
-  mcusr_at_reset = MCUSR;
-  MCUSR = 0;
-  wdt_disable();
-}
-
 int main() {
   const cube2::BoardConfig cfg = cube2::defaultBoardConfig();
   setup(cfg);
   AvrHardware hw;
   sei();
-  core.boot(cfg, micros(), (mcusr_at_reset & _BV(WDRF)) != 0);
+  core.boot(cfg, micros(), (avr_reset_cause & _BV(WDRF)) != 0);
   wdt_enable(WDTO_60MS);
   // A busy loop: the tick is taken within a pass of it (a few microseconds) of being due. (Idle
   // sleep between interrupts would wake on the millisecond clock just before the tick is due and

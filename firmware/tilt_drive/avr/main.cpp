@@ -18,6 +18,7 @@
 #include <avr/io.h>
 #include <avr/wdt.h>
 
+#include "avr_startup.hpp"
 #include "tilt_core.hpp"
 
 namespace {
@@ -76,23 +77,12 @@ void setup(const tilt::TiltConfig& cfg) {
 
 }  // namespace
 
-// Why the part restarted (MCUSR), kept before the start-up code clears .bss.
-uint8_t reset_cause __attribute__((section(".noinit")));
-
-// The watchdog stopped before anything else after a watchdog restart (avr-libc's advice).
-extern "C" void stop_watchdog() __attribute__((naked, used, section(".init3")));
-extern "C" void stop_watchdog() {
-  reset_cause = MCUSR;
-  MCUSR = 0;
-  wdt_disable();
-}
-
 int main() {
   const tilt::TiltConfig cfg = tilt::defaultTiltConfig();
   tilt::TiltCore core;
   // The reset switch (external reset) and power-up start in stand-by; the watchdog or a
   // brown-out in emergency, since the drive may have been in one before.
-  if (reset_cause & (_BV(WDRF) | _BV(BORF)))
+  if (avr_reset_cause & (_BV(WDRF) | _BV(BORF)))
     core.bootAfterFault(cfg);
   else
     core.boot(cfg);
