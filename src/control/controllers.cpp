@@ -274,7 +274,7 @@ ControllerStatus JointController::update(const SensorReadings& in, DriveCommand&
   const double dt = spec_.period;
   const BlockVector& blocks = axes_.cycle(in, ref_.pose, dt, out, counters_.block_at_limit);
   const JointControlStatus st =
-      ctl_.cycle(ref_, blocks, model_.planeTilt(), in.motor_angle, in.motor_speed, dt, jc_);
+      ctl_.cycle(ref_, blocks, in.table_tilt, in.motor_angle, in.motor_speed, dt, jc_);  // (5.46)
   if (in.motor_angle.size() == jc_.q_ref.size()) error_ = in.motor_angle - jc_.q_ref;
   ControllerStatus status = ControllerStatus::Ok;
   if (st == JointControlStatus::Saturated) {

@@ -10,6 +10,7 @@
 #include <numbers>
 
 #include "cablekit/control/force_control.hpp"
+#include "cablekit/dynamics/platform.hpp"
 #include "cablekit/error.hpp"
 #include "cablekit/kinematics/elongation.hpp"
 
@@ -82,6 +83,7 @@ std::string SimulatedBackendOptions::validate(const RobotModel& model) const {
 SimulatedBackend::SimulatedBackend(const RobotModel& model, const SimulatedBackendOptions& options,
                                    const Pose& x, const CableVector& f, const BlockVector& s)
     : model_(model),
+      tilt_(model.planeTilt()),
       opt_(options),
       dev_(model.device()),
       sim_(model, options.simulator),
@@ -144,6 +146,12 @@ void SimulatedBackend::inject(const FaultInjection& f) {
       [](const FaultInjection& a, const FaultInjection& b) { return a.time < b.time; });
 }
 
+void SimulatedBackend::setTableTilt(double tilt) noexcept {
+  tilt_ = tilt;
+  sensors_.setTableTilt(tilt);
+  sim_.setGravity(tiltedGravity(model_, tilt));  // thesis (5.46)
+}
+
 bool SimulatedBackend::injected(FaultKind kind) const noexcept {
   return (active_ >> static_cast<int>(kind)) & 1u;
 }
@@ -168,8 +176,8 @@ void SimulatedBackend::repair(FaultKind kind) {
     for (int i = 0; i < model_.numCables(); ++i)
       lo[i] =
           std::clamp(dev_.calibration.hold_tension, L.f_min[i], 0.5 * (L.f_min[i] + L.f_max[i]));
-    if (!restTensions(model_, st.pose, model_.planeTilt(), lo, L.f_max, f, st.block) &&
-        !restTensions(model_, st.pose, model_.planeTilt(), L.f_min, L.f_max, f, st.block))
+    if (!restTensions(model_, st.pose, tilt_, lo, L.f_max, f, st.block) &&
+        !restTensions(model_, st.pose, tilt_, L.f_min, L.f_max, f, st.block))
       f = lo;
     for (int i = 0; i < model_.numCables(); ++i) {
       sim_.setCableBroken(i, false);

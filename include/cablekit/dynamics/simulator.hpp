@@ -161,6 +161,11 @@ class Simulator {
   void setCableBroken(int i, bool broken) noexcept {
     if (i >= 0 && i < kMaxCables) broken_[static_cast<size_t>(i)] = broken;
   }
+  /// Gravity in the frame from the next step on (m/s^2): a table the tilt drive moves,
+  /// tiltedGravity (thesis 5.46). Real-time.
+  void setGravity(const Vec3& g) noexcept { gravity_ = g; }
+  /// Gravity in the frame that the steps use (the model's effectiveGravity until set).
+  const Vec3& gravity() const noexcept { return gravity_; }
   /// True when cable i is cut.
   bool cableBroken(int i) const noexcept {
     return i >= 0 && i < kMaxCables && broken_[static_cast<size_t>(i)];

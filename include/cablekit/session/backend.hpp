@@ -122,9 +122,12 @@ class SimulatedBackend final : public DriveBackend {
   void grip(double damping) noexcept { grip_damping_ = damping; }
   /// Presses or releases the emergency button.
   void pressEmergencyButton(bool pressed) noexcept { button_ = pressed; }
-  /// The table's true tilt for the potentiometer (rad): a table moved by the simulated tilt
-  /// drive (firmware/tilt_drive/sim/). The plant's gravity keeps the robot file's tilt. Real-time.
-  void setTableTilt(double tilt) noexcept { sensors_.setTableTilt(tilt); }
+  /// The table's true tilt (rad; the robot file's until set), as a tilt drive moves it
+  /// (firmware/tilt_drive/sim/): the plant's gravity, tiltedGravity (thesis 5.46), and the
+  /// potentiometer's reading follow it. Real-time.
+  void setTableTilt(double tilt) noexcept;
+  /// The table's true tilt (rad).
+  double tableTilt() const noexcept { return tilt_; }
   /// The simulator (its outputs: true tensions).
   const Simulator& simulator() const noexcept { return sim_; }
   /// Encoder offsets the power-up gave (rad, per motor) and block offsets (m): the truth that
@@ -139,6 +142,7 @@ class SimulatedBackend final : public DriveBackend {
   void handWrench(const SimulatorState& s, Wrench& w) noexcept;
 
   const RobotModel& model_;
+  double tilt_;  ///< the table's true tilt (rad)
   SimulatedBackendOptions opt_;
   DeviceSpec dev_;
   Simulator sim_;
