@@ -39,6 +39,7 @@ endif()
 # the host (tests/test_tilt_*.cpp).
 if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
   set(TILT_DRIVE_ELF ${CMAKE_CURRENT_BINARY_DIR}/tilt_drive.elf)
+  set(TILT_DRIVE_ELF ${TILT_DRIVE_ELF} PARENT_SCOPE)
   set(tilt_args -DAVR_GXX=${AVR_GXX} -DAVR_SIZE=${AVR_SIZE} -DAVR_OBJCOPY=${AVR_OBJCOPY}
       -DSOURCE_DIR=${CMAKE_CURRENT_SOURCE_DIR} -DFW=tilt_drive -DMCU=atmega328p -DOPT=-Os
       -DFLASH=32768 -DFLASH_MAX=32256 -DRAM=2048 -DRAM_MAX=1536)
@@ -59,16 +60,21 @@ if(AVR_GXX AND AVR_SIZE AND AVR_OBJCOPY)
   endif()
 endif()
 
-# simavr (Debian simavr, libsimavr-dev): the firmware's ELF in a simulated ATmega2560 with its
-# UART on a pseudo-terminal, for the integration test (tests/test_firmware_simavr.cpp) and the
-# cube2_simavr program.
+# simavr (Debian simavr, libsimavr-dev): the firmwares' ELFs in simulated AVRs (common/simavr/):
+# CUBE^2's board in an ATmega2560 with its UART on a pseudo-terminal, for its integration test
+# (tests/test_firmware_simavr.cpp) and the cube2_simavr program; the tilt drive in an ATmega328P
+# (tilt_drive/simavr/tilt_avr.hpp, tests/test_tilt_simavr.cpp).
 find_path(SIMAVR_INCLUDE_DIR simavr/sim_avr.h)
 find_library(SIMAVR_LIBRARY simavr)
 if(SIMAVR_INCLUDE_DIR AND SIMAVR_LIBRARY)
+  add_library(avr_sim STATIC common/simavr/avr_sim.cpp)
+  target_include_directories(avr_sim PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/common/simavr)
+  target_include_directories(avr_sim SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIR})
+  target_link_libraries(avr_sim PUBLIC ${SIMAVR_LIBRARY} PRIVATE cablekit_warnings)
   add_library(cube2_simavr_board STATIC cube2_board/simavr/avr_board.cpp)
   target_include_directories(cube2_simavr_board PUBLIC ${CMAKE_CURRENT_SOURCE_DIR}/cube2_board/simavr)
   target_include_directories(cube2_simavr_board SYSTEM PRIVATE ${SIMAVR_INCLUDE_DIR})
-  target_link_libraries(cube2_simavr_board PUBLIC ${SIMAVR_LIBRARY} PRIVATE cablekit_warnings)
+  target_link_libraries(cube2_simavr_board PUBLIC avr_sim PRIVATE cablekit_warnings)
   add_executable(cube2_simavr cube2_board/simavr/main.cpp)
   target_link_libraries(cube2_simavr PRIVATE cube2_simavr_board cablekit_warnings)
 else()

@@ -46,6 +46,16 @@ else()
   target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_SIMAVR=0
                              "CABLEKIT_SIMAVR_MISSING=\"simavr (simavr/sim_avr.h, libsimavr) was not found\"")
 endif()
+# The tilt drive's AVR build in simavr (tests/test_tilt_simavr.cpp).
+if(TARGET avr_sim AND TARGET tilt_drive_firmware)
+  target_link_libraries(cablekit_tests PRIVATE avr_sim)
+  target_include_directories(cablekit_tests PRIVATE ${PROJECT_SOURCE_DIR}/firmware/tilt_drive/simavr)
+  target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_TILT_SIMAVR=1
+                             TILT_DRIVE_ELF="${TILT_DRIVE_ELF}")
+  add_dependencies(cablekit_tests tilt_drive_firmware)
+else()
+  target_compile_definitions(cablekit_tests PRIVATE CABLEKIT_HAVE_TILT_SIMAVR=0)
+endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 # The session-log tests read the files with SQLite itself (tests/test_log_store.cpp).
 target_link_libraries(cablekit_tests PRIVATE SQLite::SQLite3)

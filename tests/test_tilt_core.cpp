@@ -90,11 +90,19 @@ void run(TiltCore& core, TiltInputs in, int ticks) {
   for (int i = 0; i < ticks; ++i) core.tick(in);
 }
 
+/// A core after boot that has seen the selector released once (a held selector at power-up
+/// moves nothing: PowerUpWithTheSelectorHeldMovesNothingUntilReleased).
+TiltCore ready(const TiltConfig& c = defaultTiltConfig()) {
+  TiltCore core = ready();
+  core.boot(c);
+  core.tick({false, false, false, false});
+  return core;
+}
+
 /// A core brought into `state` by a sequence of inputs; with `stuck`, the switch behind the
 /// table is pressed for the last release time of it, so the check runs out at the next cycle.
 TiltCore prepared(int state, bool stuck) {
-  TiltCore core;
-  core.boot(testConfig());
+  TiltCore core = ready(testConfig());
   const int dir = dirOf(state);
   const int full = core.config().duty_full;
   struct Step {
@@ -152,7 +160,7 @@ TEST(TiltCore, EveryStateTimesEveryInputThroughTheMachine) {
 }
 
 TEST(TiltCore, RampTakesOneSecondToFullDutyAndBack) {
-  TiltCore core;  // the thesis's settings: 2 kHz, 1 s ramps
+  TiltCore core = ready();  // the thesis's settings: 2 kHz, 1 s ramps
   const TiltConfig& c = core.config();
   ASSERT_EQ(c.tick_us, 500);
   const int ticks_per_second = 1000000 / c.tick_us;
@@ -173,7 +181,7 @@ TEST(TiltCore, RampTakesOneSecondToFullDutyAndBack) {
 }
 
 TEST(TiltCore, ReversalDuringARampGoesThroughZeroFirst) {
-  TiltCore core;
+  TiltCore core = ready();
   run(core, {false, false, true, false}, 600);  // up to 30 % duty
   ASSERT_EQ(core.ctrlA(), 600);
   for (int k = 1; k <= 600; ++k) {
@@ -196,7 +204,7 @@ TEST(TiltCore, ReversalDuringARampGoesThroughZeroFirst) {
 }
 
 TEST(TiltCore, DeadPointZeroesAtOnceAndAllowsOnlyTheOtherWay) {
-  TiltCore core;
+  TiltCore core = ready();
   run(core, {false, false, true, false}, 3000);  // at full duty upwards
   ASSERT_EQ(core.ctrlA(), 2000);
   core.tick({false, true, true, false});  // the 60 deg switch
@@ -211,7 +219,7 @@ TEST(TiltCore, DeadPointZeroesAtOnceAndAllowsOnlyTheOtherWay) {
 TEST(TiltCore, LimitThatDoesNotReleaseInTimeIsAnEmergency) {
   const TiltConfig c = defaultTiltConfig();
   ASSERT_EQ(c.release_ticks, 4000);  // 2 s at 2 kHz
-  TiltCore stuck;
+  TiltCore stuck = ready();
   run(stuck, {true, false, true, false}, c.release_ticks);  // leaving 0 deg, switch pressed
   EXPECT_EQ(stuck.state(), kUpConstant);
   stuck.tick({true, false, true, false});
@@ -219,12 +227,12 @@ TEST(TiltCore, LimitThatDoesNotReleaseInTimeIsAnEmergency) {
   EXPECT_EQ(stuck.fault(), kFaultLimitStuck);
   EXPECT_EQ(stuck.duty(), 0);
   // Released one cycle before the time runs out: normal.
-  TiltCore fine;
+  TiltCore fine = ready();
   run(fine, {true, false, true, false}, c.release_ticks - 1);
   run(fine, {false, false, true, false}, 2 * c.release_ticks);
   EXPECT_EQ(fine.state(), kUpConstant);
   // Leaving 60 deg downwards likewise.
-  TiltCore top;
+  TiltCore top = ready();
   run(top, {false, true, false, true}, c.release_ticks + 1);
   EXPECT_EQ(top.fault(), kFaultLimitStuck);
 }
@@ -233,7 +241,7 @@ TEST(TiltCore, LimitThatDoesNotReleaseInTimeIsAnEmergency) {
 /// cycles do not add up to a stuck switch, though together they exceed the release time.
 TEST(TiltCore, ShortJogsAtALimitAreSeparateDepartures) {
   const TiltConfig c = defaultTiltConfig();
-  TiltCore core;
+  TiltCore core = ready();
   long away = 0;
   for (int jog = 0; jog < 6; ++jog) {
     run(core, {true, false, true, false}, 600);    // 0.3 s up, the 0 deg switch still pressed
@@ -250,7 +258,7 @@ TEST(TiltCore, ShortJogsAtALimitAreSeparateDepartures) {
 /// leaves only by the reset switch's boot().
 TEST(TiltCore, RestartByTheWatchdogStartsInEmergency) {
   const TiltConfig c = defaultTiltConfig();
-  TiltCore core;
+  TiltCore core = ready();
   core.bootAfterFault(c);
   EXPECT_EQ(core.state(), kEmergency);
   EXPECT_EQ(core.fault(), kFaultRestart);
@@ -259,12 +267,13 @@ TEST(TiltCore, RestartByTheWatchdogStartsInEmergency) {
   EXPECT_EQ(core.duty(), 0);
   EXPECT_EQ(tiltBlinkHalfPeriod(kEmergency, kFaultRestart), 63);  // 2 kHz / (2 x 63): 16 Hz
   core.boot(c);
+  core.tick({false, false, false, false});
   run(core, {false, false, true, false}, 10);
   EXPECT_EQ(core.state(), kUpIncreasing);
 }
 
 TEST(TiltCore, EmergencyIsLeftOnlyByTheReset) {
-  TiltCore core;
+  TiltCore core = ready();
   run(core, {true, true, false, false}, 1);
   ASSERT_EQ(core.state(), kEmergency);
   EXPECT_EQ(core.fault(), kFaultBothLimits);
@@ -277,8 +286,51 @@ TEST(TiltCore, EmergencyIsLeftOnlyByTheReset) {
   core.boot(defaultTiltConfig());  // the reset microswitch
   EXPECT_EQ(core.state(), kStandBy);
   EXPECT_EQ(core.fault(), kFaultNone);
+  core.tick({false, false, false, false});
   core.tick({false, false, true, false});
   EXPECT_EQ(core.ctrlA(), 1);
+}
+
+/// After power-up or the reset a selector already held (up, down, through a reset during a
+/// motion) moves nothing, for as long as it is held; released once, it commands as usual. Both
+/// held at power-up are still the inconsistent-inputs emergency.
+TEST(TiltCore, PowerUpWithTheSelectorHeldMovesNothingUntilReleased) {
+  const TiltInputs none{false, false, false, false}, up{false, false, true, false},
+      down{false, false, false, true};
+  for (const TiltInputs held : {up, down}) {
+    TiltCore core;
+    EXPECT_FALSE(core.armed());
+    for (int k = 0; k < 8000; ++k) {
+      core.tick(held);
+      ASSERT_EQ(core.state(), kStandBy) << k;
+      ASSERT_EQ(core.ctrlA() + core.ctrlB(), 0) << k;
+    }
+    EXPECT_FALSE(core.armed());
+    core.tick(none);  // released: from now on a command
+    EXPECT_TRUE(core.armed());
+    EXPECT_EQ(core.state(), kStandBy);
+    core.tick(held);
+    EXPECT_EQ(held.up ? core.ctrlA() : core.ctrlB(), 1);
+    EXPECT_EQ(core.state(), held.up ? kUpIncreasing : kDownIncreasing);
+  }
+  // The reset switch pressed while the table moves up, the selector still held.
+  TiltCore moving = ready();
+  run(moving, up, 3000);
+  ASSERT_EQ(moving.state(), kUpConstant);
+  moving.boot(defaultTiltConfig());
+  run(moving, up, 100);
+  EXPECT_EQ(moving.state(), kStandBy);
+  EXPECT_EQ(moving.duty(), 0);
+  // Held at a limit (the switch behind the table): no departure counted, no stuck-switch fault.
+  TiltCore at0;
+  run(at0, {true, false, true, false}, 3 * defaultTiltConfig().release_ticks);
+  EXPECT_EQ(at0.state(), kStandBy);
+  EXPECT_EQ(at0.awayTicks(), 0);
+  // Both held at power-up: emergency, as at any time.
+  TiltCore both;
+  both.tick({false, false, true, true});
+  EXPECT_EQ(both.state(), kEmergency);
+  EXPECT_EQ(both.fault(), kFaultBothDirections);
 }
 
 /// Frequency (Hz) of the LED's blinking, from its toggles over `ticks` cycles at 2 kHz.
@@ -306,12 +358,12 @@ TEST(TiltCore, BlinkCodesHaveTheirRates) {
                         {{true, true, false, false}, {false, false, false, false}, 2.0},
                         {{false, false, true, true}, {false, false, false, false}, 4.0}};
   for (const Code& c : codes) {
-    TiltCore core;
+    TiltCore core = ready();
     core.tick(c.enter);
     EXPECT_TRUE(core.led());
     EXPECT_DOUBLE_EQ(blinkHz(core, c.hold, 16000), c.hz);
   }
-  TiltCore core;
+  TiltCore core = ready();
   run(core, {true, false, true, false}, 4001);
   ASSERT_EQ(core.fault(), kFaultLimitStuck);
   EXPECT_DOUBLE_EQ(blinkHz(core, {false, false, false, false}, 16000), 8.0);

@@ -40,6 +40,9 @@ struct TiltRig {
     const cablekit::Pose x = model.home();
     device = std::make_unique<cablekit::SimulatedBackend>(model, d, x,
                                                           cablekit::test::restTensions(model, x));
+    // Powered up with the selector released (a held one would move nothing): the drive's
+    // first cycle, before the tests' periods.
+    runTiltCycle(core, hw);
     read();
   }
   void read() {
@@ -198,7 +201,12 @@ TEST(TiltTable, BothLimitSwitchesAtOnceIsAnEmergency) {
   rig.hw.table.stickHigh(false);
   for (int k = 0; k < 100; ++k) rig.period();
   EXPECT_EQ(rig.core.state(), kEmergency);
-  rig.core.boot(defaultTiltConfig());
+  rig.core.boot(defaultTiltConfig());  // the reset switch, up still held: no motion
+  rig.period();
+  EXPECT_EQ(rig.core.state(), kStandBy);
+  rig.hw.up = false;  // released once, then up again
+  rig.period();
+  rig.hw.up = true;
   rig.period();
   EXPECT_EQ(rig.core.state(), kUpIncreasing);
 }

@@ -6,7 +6,9 @@
 // duty and back, a change of direction during a ramp ramping down through zero first), the 0 and
 // 60 deg limit switches inhibiting motion further into them, emergency on inconsistent inputs and
 // on a limit switch that does not release in time after the table leaves it, and the status
-// LED's blink code. Emergency is left only by the board's reset (the reset microswitch on the
+// LED's blink code. After power-up or the reset, a selector already held up or down moves
+// nothing until it has been seen released (a jammed or forgotten selector must not start the
+// table). Emergency is left only by the board's reset (the reset microswitch on the
 // microcontroller's reset pin, thesis 4.10): boot() is the only way out.
 //
 // Header-only and freestanding (C++14, no standard library, no heap, no exceptions, no floating
@@ -194,9 +196,11 @@ class TiltCore {
  public:
   TiltCore() { boot(defaultTiltConfig()); }
 
-  /// Power-up and the reset microswitch: stand-by, direction WAIT, duty 0, no fault.
+  /// Power-up and the reset microswitch: stand-by, direction WAIT, duty 0, no fault, the
+  /// selector not yet seen released.
   void boot(const TiltConfig& cfg) {
     cfg_ = cfg;
+    armed_ = false;
     state_ = kStandBy;
     fault_ = kFaultNone;
     duty_ = 0;
@@ -216,7 +220,16 @@ class TiltCore {
   }
 
   /// One cycle: the checks, the table's cell, the duty's ramp, the limit-release count, the LED.
-  void tick(const TiltInputs& in) {
+  void tick(const TiltInputs& sampled) {
+    // Until the selector has been seen released since boot, a single held direction is no
+    // command (both at once stay the inconsistent-inputs emergency).
+    TiltInputs in = sampled;
+    if (!armed_) {
+      if (!in.up && !in.down)
+        armed_ = true;
+      else if (!(in.up && in.down))
+        in.up = in.down = false;
+    }
     const bool stuck = away_ticks_ >= cfg_.release_ticks;
     const uint8_t sym = tiltSymbol(in, stuck);
     const TiltCell cell = kTiltTable[state_][sym];
@@ -270,6 +283,8 @@ class TiltCore {
   uint16_t ctrlA() const { return tiltDirection(state_) > 0 ? duty_ : 0; }
   uint16_t ctrlB() const { return tiltDirection(state_) < 0 ? duty_ : 0; }
   bool led() const { return led_; }
+  /// The selector has been seen released since boot: commands move the table.
+  bool armed() const { return armed_; }
   /// Cycles driven away from a limit switch that is still pressed.
   uint16_t awayTicks() const { return away_ticks_; }
   const TiltConfig& config() const { return cfg_; }
@@ -278,7 +293,7 @@ class TiltCore {
   TiltConfig cfg_;
   uint8_t state_, fault_;
   uint16_t duty_, away_ticks_, blink_count_, blink_half_;
-  bool led_;
+  bool led_, armed_;
 };
 
 /// One cycle of the firmware on any hardware layer: sample, step, outputs, watchdog.

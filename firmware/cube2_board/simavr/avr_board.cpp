@@ -7,17 +7,12 @@
 #include <unistd.h>
 
 #include <cerrno>
-#include <cstdarg>
-#include <cstdio>
-#include <cstdlib>
 #include <cstring>
 #include <stdexcept>
 
 extern "C" {
-#include <simavr/avr_ioport.h>
 #include <simavr/avr_uart.h>
 #include <simavr/sim_avr.h>
-#include <simavr/sim_elf.h>
 #include <simavr/sim_irq.h>
 }
 
@@ -28,44 +23,21 @@ namespace {
 const std::uint16_t kOcrAddr[12] = {0x88, 0x8A, 0x8C, 0x98,  0x9A,  0x9C,
                                     0xA8, 0xAA, 0xAC, 0x128, 0x12A, 0x12C};
 const double kCpu = 16e6;
-void noSleep(avr_t*, avr_cycle_count_t) {}  // simulated time only: never wait for the wall clock
-// simavr's messages (the loader's "Loaded ... .text") only above its warnings, on stderr.
-void quietLogger(avr_t*, const int level, const char* format, va_list ap) {
-  if (level <= LOG_WARNING) std::vfprintf(stderr, format, ap);
-}
 }  // namespace
 
-AvrBoard::AvrBoard(const std::string& elf) {
-  avr_global_logger_set(quietLogger);
-  elf_firmware_t f;
-  std::memset(&f, 0, sizeof f);
-  if (elf_read_firmware(elf.c_str(), &f) != 0)
-    throw std::runtime_error("simavr: cannot read the firmware " + elf);
-  avr_ = avr_make_mcu_by_name("atmega2560");
-  if (!avr_) {
-    std::free(f.flash);
-    std::free(f.eeprom);
-    throw std::runtime_error("simavr: no atmega2560 core");
-  }
-  avr_init(avr_);
-  avr_load_firmware(avr_, &f);
-  // The loader copied the images into the core; the buffers elf_read_firmware allocated are ours.
-  std::free(f.flash);
-  std::free(f.eeprom);
-  avr_->frequency = static_cast<std::uint32_t>(kCpu);
-  avr_->sleep = noSleep;
-  avr_->log = 0;
+AvrBoard::AvrBoard(const std::string& elf) : sim_(elf, "atmega2560", kCpu) {
+  avr_t* avr = sim_.core();
   // UART0 to our own pty: neither simavr's stdio echo nor its poll-sleep.
   std::uint32_t flags = 0;
-  avr_ioctl(avr_, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
+  avr_ioctl(avr, AVR_IOCTL_UART_GET_FLAGS('0'), &flags);
   flags &= ~(AVR_UART_FLAG_POLL_SLEEP | AVR_UART_FLAG_STDIO);
-  avr_ioctl(avr_, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
-  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
+  avr_ioctl(avr, AVR_IOCTL_UART_SET_FLAGS('0'), &flags);
+  avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUTPUT),
                           onUartOutput, this);
-  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), onXon,
+  avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XON), onXon,
                           this);
-  avr_irq_register_notify(avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF),
-                          onXoff, this);
+  avr_irq_register_notify(avr_io_getirq(avr, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_OUT_XOFF), onXoff,
+                          this);
   char name[256] = {};
   if (openpty(&master_, &slave_, name, nullptr, nullptr) != 0)
     throw std::runtime_error(std::string("simavr board: openpty: ") + std::strerror(errno));
@@ -86,10 +58,6 @@ AvrBoard::AvrBoard(const std::string& elf) {
 AvrBoard::~AvrBoard() {
   if (master_ >= 0) ::close(master_);
   if (slave_ >= 0) ::close(slave_);
-  if (avr_) {
-    avr_terminate(avr_);
-    free(avr_);
-  }
 }
 
 void AvrBoard::onUartOutput(avr_irq_t*, std::uint32_t value, void* self) {
@@ -112,7 +80,7 @@ void AvrBoard::pump() {
     if (m <= 0) break;
     to_avr_.insert(to_avr_.end(), buf, buf + m);
   }
-  avr_irq_t* in = avr_io_getirq(avr_, AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
+  avr_irq_t* in = avr_io_getirq(sim_.core(), AVR_IOCTL_UART_GETIRQ('0'), UART_IRQ_INPUT);
   while (xon_ && !to_avr_.empty()) {
     avr_raise_irq(in, to_avr_.front());
     to_avr_.pop_front();
@@ -133,15 +101,14 @@ void AvrBoard::pump() {
 }
 
 void AvrBoard::run(double us) {
-  const avr_cycle_count_t end = avr_->cycle + static_cast<avr_cycle_count_t>(us * kCpu * 1e-6);
-  avr_cycle_count_t next_pump = avr_->cycle;
-  while (avr_->cycle < end) {
-    if (avr_->cycle >= next_pump) {
+  const std::uint64_t end = sim_.cycles() + static_cast<std::uint64_t>(us * kCpu * 1e-6);
+  std::uint64_t next_pump = sim_.cycles();
+  while (sim_.cycles() < end) {
+    if (sim_.cycles() >= next_pump) {
       pump();
-      next_pump = avr_->cycle + 160;  // every 10 us: a byte time at 1 Mbaud
+      next_pump = sim_.cycles() + 160;  // every 10 us: a byte time at 1 Mbaud
     }
-    state_ = avr_run(avr_);
-    if (state_ == cpu_Done || state_ == cpu_Crashed) break;
+    if (!sim_.step()) break;
   }
   pump();
 }
@@ -154,46 +121,8 @@ void AvrBoard::runUntilReceived(std::uint64_t bytes, double max_us) {
   while (!to_avr_.empty() && time() < t_end) run(10);
 }
 
-double AvrBoard::time() const {
-  return static_cast<double>(avr_->cycle) / kCpu;
-}
-std::uint16_t AvrBoard::reg16(std::uint16_t addr) const {
-  return static_cast<std::uint16_t>(avr_->data[addr] | (avr_->data[addr + 1] << 8));
-}
-std::uint8_t AvrBoard::reg8(std::uint16_t addr) const {
-  return avr_->data[addr];
-}
 std::uint16_t AvrBoard::ocr(int k) const {
   return k >= 0 && k < 12 ? reg16(kOcrAddr[k]) : 0;
 }
-void AvrBoard::setPin(char port, int bit, bool high) {
-  // The pin driven from outside: simavr's "external" value of the port (what an input reads
-  // whatever its pull-up), and the pin's IRQ (the other value first: simavr drops a raise of the
-  // value an IRQ already has).
-  const int k = port - 'A';
-  if (k < 0 || k >= 16 || bit < 0 || bit > 7) return;
-  ext_mask_[k] = static_cast<std::uint8_t>(ext_mask_[k] | (1u << bit));
-  ext_value_[k] =
-      static_cast<std::uint8_t>(high ? ext_value_[k] | (1u << bit) : ext_value_[k] & ~(1u << bit));
-  avr_ioport_external_t e{};
-  e.name = static_cast<unsigned>(port);
-  e.mask = ext_mask_[k];
-  e.value = ext_value_[k];
-  avr_ioctl(avr_, AVR_IOCTL_IOPORT_SET_EXTERNAL(port), &e);
-  avr_irq_t* irq = avr_io_getirq(avr_, AVR_IOCTL_IOPORT_GETIRQ(port), bit);
-  avr_raise_irq(irq, high ? 0 : 1);
-  avr_raise_irq(irq, high ? 1 : 0);
-}
-bool AvrBoard::crashed() const {
-  return state_ == cpu_Done || state_ == cpu_Crashed;
-}
 
-}  // namespace cube2
-namespace cube2 {
-int AvrBoard::cpuState() const {
-  return avr_->state;
-}
-unsigned AvrBoard::pc() const {
-  return avr_->pc;
-}
 }  // namespace cube2

@@ -9,7 +9,8 @@
 #include <deque>
 #include <string>
 
-struct avr_t;
+#include "avr_sim.hpp"
+
 struct avr_irq_t;
 
 namespace cube2 {
@@ -29,24 +30,24 @@ class AvrBoard {
   /// Runs until `bytes` more bytes have come from the pty into the UART (or `max_us` passed).
   void runUntilReceived(std::uint64_t bytes, double max_us);
   /// Simulated time (s) since reset.
-  double time() const;
+  double time() const { return sim_.time(); }
   /// Bytes the firmware sent / received through UART0 so far.
   std::uint64_t bytesSent() const { return sent_; }
   std::uint64_t bytesReceived() const { return received_; }
 
   /// A 16-bit register in data space (OCR1A = 0x88, ...), an 8-bit one.
-  std::uint16_t reg16(std::uint16_t addr) const;
-  std::uint8_t reg8(std::uint16_t addr) const;
+  std::uint16_t reg16(std::uint16_t addr) const { return sim_.reg16(addr); }
+  std::uint8_t reg8(std::uint16_t addr) const { return sim_.reg8(addr); }
   /// OCR of PWM output k (0..11: ch0 IN1, ch0 IN2, ch1 IN1, ...), per the firmware's pin table.
   std::uint16_t ocr(int k) const;
   /// Channel ch's signed level: OCR(IN1) - OCR(IN2).
   int level(int ch) const { return ocr(2 * ch) - ocr(2 * ch + 1); }
   /// Drives an input pin from outside ('C', 0 = the e-stop input; 'K', 0..7 = encoders 0..3).
-  void setPin(char port, int bit, bool high);
+  void setPin(char port, int bit, bool high) { sim_.setPin(port, bit, high); }
   /// The firmware crashed or stopped.
-  bool crashed() const;
-  int cpuState() const;
-  unsigned pc() const;
+  bool crashed() const { return sim_.crashed(); }
+  int cpuState() const { return sim_.cpuState(); }
+  unsigned pc() const { return sim_.pc(); }
 
  private:
   static void onUartOutput(avr_irq_t* irq, std::uint32_t value, void* self);
@@ -54,14 +55,12 @@ class AvrBoard {
   static void onXoff(avr_irq_t* irq, std::uint32_t value, void* self);
   void pump();
 
-  avr_t* avr_ = nullptr;
+  avrsim::AvrSim sim_;
   int master_ = -1, slave_ = -1;
   std::string pty_;
   bool xon_ = true;
   std::deque<std::uint8_t> to_avr_, to_host_;
   std::uint64_t sent_ = 0, received_ = 0;
-  int state_ = 0;
-  std::uint8_t ext_mask_[16] = {}, ext_value_[16] = {};
 };
 
 }  // namespace cube2

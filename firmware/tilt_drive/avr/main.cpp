@@ -77,9 +77,12 @@ void setup(const tilt::TiltConfig& cfg) {
 
 }  // namespace
 
+// The drive's state machine; global, so that its state is at a fixed address (simavr tests).
+tilt::TiltCore tilt_core;
+
 int main() {
   const tilt::TiltConfig cfg = tilt::defaultTiltConfig();
-  tilt::TiltCore core;
+  tilt::TiltCore& core = tilt_core;
   // The reset switch (external reset) and power-up start in stand-by; the watchdog or a
   // brown-out in emergency, since the drive may have been in one before.
   if (avr_reset_cause & (_BV(WDRF) | _BV(BORF)))
