@@ -10,6 +10,7 @@
 #include <deque>
 #include <fstream>
 #include <iostream>
+#include <limits>
 #include <map>
 #include <memory>
 #include <mutex>
@@ -71,6 +72,8 @@ struct RunArgs {
   std::string patient;                ///< The log's patient (with db).
   double sample_rate = 100.0;         ///< The log's samples (Hz).
   std::string pose_source = "noisy";  ///< The simulated pose source: noisy or vision.
+  double tilt_deg = std::numeric_limits<double>::quiet_NaN();  ///< The simulated table's tilt
+                                                               ///< (deg); unset: the robot's.
 };
 
 /// One step of the script: a host command, a wait, or a simulated person's action.
@@ -235,11 +238,11 @@ FaultInjection parseInjection(const std::string& text, const RobotModel& model) 
   return f;
 }
 
-/// Tensions that hold the pose at rest (minimum norm, the device's bounds).
-CableVector startTensions(const RobotModel& model, const Pose& x) {
+/// Tensions that hold the pose at rest on a table tilted by `tilt` (minimum norm, the device's
+/// bounds).
+CableVector startTensions(const RobotModel& model, const Pose& x, double tilt) {
   CableVector f;
-  if (!restTensions(model, x, model.planeTilt(), model.device().limits.f_min,
-                    model.device().limits.f_max, f))
+  if (!restTensions(model, x, tilt, model.device().limits.f_min, model.device().limits.f_max, f))
     throw Error(
         "--start: no tensions within the device's bounds hold the start pose (or its inverse "
         "kinematics fails)");
@@ -414,8 +417,26 @@ int cmdRun(const RunArgs& a) {
   } else if (a.pose_source != "noisy") {
     throw Error(fmt::format("--pose-source {}: expected noisy or vision", a.pose_source));
   }
-  RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start),
+  // The simulated table's tilt: the plant's gravity and the potentiometer follow it (the robot
+  // file's tilt is left alone, so the controller knows the angle only from the potentiometer).
+  double tilt = model.planeTilt();
+  if (!std::isnan(a.tilt_deg)) {
+    if (!(std::isfinite(a.tilt_deg) && std::abs(a.tilt_deg) <= 90))
+      throw Error(fmt::format("--tilt {}: must be within [-90, 90] deg", a.tilt_deg));
+    if (!isPlanar(model.motion()))
+      throw Error(fmt::format("--tilt {}: robot {} is not planar (no table to tilt)", a.tilt_deg,
+                              model.name()));
+    tilt = a.tilt_deg * kDeg;
+  }
+  RunDevice device = makeRunDevice(a.backend, model, so, start, startTensions(model, start, tilt),
                                    {period, ro.controller.dc_motor});
+  if (!std::isnan(a.tilt_deg)) {
+    if (!device.plant)
+      throw Error(fmt::format(
+          "--tilt {}: needs a simulated device (--backend sim, canopen:virtual or serial:sim)",
+          a.tilt_deg));
+    device.plant->setTableTilt(tilt);
+  }
   std::vector<FaultInjection> injections;
   for (const auto& t : a.inject) {
     BusFaultInjection bus;
@@ -897,6 +918,9 @@ void addRunCommands(CLI::App& app, int& rc) {
       ->capture_default_str();
   c->add_option("--max-time", a->max_time, "stop the run after this simulated time (s)")
       ->capture_default_str();
+  c->add_option("--tilt", a->tilt_deg,
+                "the simulated table's tilt (deg; planar robots): the plant's gravity and the "
+                "potentiometer follow it");
   c->add_option("--db", a->db, "log the session in this SQLite file (docs/log.md)");
   c->add_option("--patient", a->patient, "the log's patient (found or added by name; with --db)");
   c->add_option("--sample-rate", a->sample_rate,

@@ -2,6 +2,7 @@
 // record and the events (what `cablekit run` does, without the script).
 #pragma once
 
+#include <algorithm>
 #include <cmath>
 #include <memory>
 #include <vector>
@@ -105,6 +106,30 @@ struct RigLoop {
   virtual Parts parts() = 0;
   /// Called after every cycle, once its events are in.
   virtual void measure() {}
+};
+
+/// Distance of a planar device's true end-effector from the present task's straight path (from
+/// the previous task's target, or home, to its own: the tunnel's axis) in trajectory control.
+struct TaskPathDistance {
+  std::vector<Pose> targets;  ///< The exercise's rest points (its tasks' targets).
+  double sum2 = 0.0, worst = 0.0;
+  long tracked = 0;
+  /// One cycle of the runtime with the end-effector truly at `truth`.
+  void add(const RobotModel& model, const Runtime& rt, const Pose& truth) {
+    const int task = rt.task();
+    if (rt.state() != DeviceState::TrajectoryControl || task < 0 ||
+        task >= static_cast<int>(targets.size()))
+      return;
+    const Vec2 x = truth.head(2);
+    const Vec2 a = task == 0 ? Vec2(model.home().head(2)) : targets[task - 1].head(2);
+    const Vec2 b = targets[task].head(2);
+    const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
+    const double e = (x - (a + u * (b - a))).norm();
+    sum2 += e * e;
+    worst = std::max(worst, e);
+    ++tracked;
+  }
+  double rms() const { return tracked ? std::sqrt(sum2 / tracked) : 0.0; }
 };
 
 struct RuntimeRig : RigLoop {

@@ -46,24 +46,12 @@ struct Device : test::RigLoop {
     runtime = std::make_unique<Runtime>(m, *backend, options);
   }
   Parts parts() override { return {&model, runtime.get(), backend, plant, &person}; }
-  /// Distance of the true end-effector from the task's straight path (the tunnel's axis), and
-  /// the largest commanded tension.
+  /// Distance of the true end-effector from the tasks' paths, and the largest commanded
+  /// tension.
   void measure() override {
-    const int task = runtime->task();
-    if (runtime->state() == S::TrajectoryControl && task >= 0 &&
-        task < static_cast<int>(targets.size())) {
-      const Vec2 x = backend->trueState()->pose.head(2);
-      const Vec2 a = task == 0 ? Vec2(model.home().head(2)) : targets[task - 1].head(2);
-      const Vec2 b = targets[task].head(2);
-      const double u = std::clamp((x - a).dot(b - a) / (b - a).squaredNorm(), 0.0, 1.0);
-      const double e = (x - (a + u * (b - a))).norm();
-      sum2 += e * e;
-      worst = std::max(worst, e);
-      ++tracked;
-    }
+    path.add(model, *runtime, backend->trueState()->pose);
     max_tension = std::max(max_tension, runtime->row().commanded.maxCoeff());
   }
-  double rms() const { return tracked ? std::sqrt(sum2 / tracked) : 0.0; }
 
   const RobotModel& model;
   RuntimeOptions options;
@@ -73,9 +61,8 @@ struct Device : test::RigLoop {
   DriveBackend* backend = nullptr;
   std::unique_ptr<Runtime> runtime;
   SimulatedPerson person;
-  std::vector<Pose> targets;  ///< The exercise's rest points (its tasks' targets).
-  double sum2 = 0.0, worst = 0.0, max_tension = 0.0;
-  long tracked = 0;
+  test::TaskPathDistance path;
+  double max_tension = 0.0;
 };
 
 /// A master (id 1) and one drive (node 10) on a virtual bus, with a port that hears every frame.
@@ -240,7 +227,7 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
   S final[2];
   for (int c = 0; c < 2; ++c) {
     Device d(*model_, c == 1);
-    d.targets = exerciseTargets(polygon);
+    d.path.targets = exerciseTargets(polygon);
     ASSERT_TRUE(d.calibrate()) << (c ? "canopen" : "sim") << " in " << toString(d.runtime->state());
     d.send(DeviceEvent::StartTask, {}, &polygon);
     for (int k = 0; k < 60000 && !(d.runtime->state() == S::TaskCompleted &&
@@ -250,15 +237,16 @@ TEST_F(CanopenBackendTest, SophiaTherapyEndsAsOnTheSimulatedDevice) {
     d.send(DeviceEvent::EndTherapy);
     d.wait(0.5);
     final[c] = d.runtime->state();
-    rms[c] = d.rms();
-    worst[c] = d.worst;
+    rms[c] = d.path.rms();
+    worst[c] = d.path.worst;
     EXPECT_TRUE(d.faults().empty())
         << (c ? "canopen" : "sim") << ": " << toString(d.faults().front().fault.kind);
     EXPECT_LE(d.max_tension, model_->device().limits.f_max.maxCoeff());
     std::printf(
         "%s: final state %s, distance from the tasks' paths rms %.3f mm, max %.3f mm "
         "over %ld cycles\n",
-        c ? "canopen:virtual" : "sim", toString(final[c]), rms[c] * 1e3, worst[c] * 1e3, d.tracked);
+        c ? "canopen:virtual" : "sim", toString(final[c]), rms[c] * 1e3, worst[c] * 1e3,
+        d.path.tracked);
   }
   EXPECT_EQ(final[0], final[1]);
   EXPECT_NEAR(rms[1], rms[0], 0.1 * rms[0]);

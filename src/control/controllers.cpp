@@ -273,8 +273,10 @@ ControllerStatus JointController::update(const SensorReadings& in, DriveCommand&
   goal_.evaluate(in.time, ref_);
   const double dt = spec_.period;
   const BlockVector& blocks = axes_.cycle(in, ref_.pose, dt, out, counters_.block_at_limit);
+  // The table's tilt as its potentiometer reads it, where the device has one (5.46).
+  const double tilt = model_.device().sensors.potentiometer ? in.table_tilt : model_.planeTilt();
   const JointControlStatus st =
-      ctl_.cycle(ref_, blocks, in.table_tilt, in.motor_angle, in.motor_speed, dt, jc_);  // (5.46)
+      ctl_.cycle(ref_, blocks, tilt, in.motor_angle, in.motor_speed, dt, jc_);
   if (in.motor_angle.size() == jc_.q_ref.size()) error_ = in.motor_angle - jc_.q_ref;
   ControllerStatus status = ControllerStatus::Ok;
   if (st == JointControlStatus::Saturated) {
