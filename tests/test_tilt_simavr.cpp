@@ -37,9 +37,9 @@ struct Out {
   }
 };
 std::string str(const Out& o) {
-  return "state " + std::to_string(o.state) + " fault " + std::to_string(o.fault) + " duty " +
-         std::to_string(o.duty) + " A " + std::to_string(o.a) + " B " + std::to_string(o.b) +
-         " LED " + std::to_string(o.led ? 1 : 0);
+  return std::string("state ") + std::to_string(o.state) + " fault " + std::to_string(o.fault) +
+         " duty " + std::to_string(o.duty) + " A " + std::to_string(o.a) + " B " +
+         std::to_string(o.b) + " LED " + std::to_string(o.led ? 1 : 0);
 }
 
 /// The AVR image in simavr and the host's core, powered up with the same inputs and given the
@@ -54,7 +54,8 @@ struct Twin {
   /// One cycle of both; false (and `mismatch` said) when the AVR stopped or they differ.
   bool cycle(const TiltInputs& in) {
     if (!avr.cycle(in)) {
-      mismatch = "the AVR stopped or missed its cycle at " + std::to_string(avr.sim().time());
+      mismatch =
+          std::string("the AVR stopped or missed its cycle at ") + std::to_string(avr.sim().time());
       return false;
     }
     host.tick(in);
@@ -62,8 +63,8 @@ struct Twin {
     const Out h{host.state(), host.fault(), host.duty(), host.ctrlA(), host.ctrlB(), host.led()};
     trace.push_back(a);
     if (!(a == h)) {
-      mismatch =
-          "cycle " + std::to_string(trace.size() - 1) + ": AVR " + str(a) + ", host " + str(h);
+      mismatch = std::string("cycle ") + std::to_string(trace.size() - 1) + ": AVR " + str(a) +
+                 ", host " + str(h);
       return false;
     }
     return true;
