@@ -93,7 +93,7 @@ void run(TiltCore& core, TiltInputs in, int ticks) {
 /// A core after boot that has seen the selector released once (a held selector at power-up
 /// moves nothing: PowerUpWithTheSelectorHeldMovesNothingUntilReleased).
 TiltCore ready(const TiltConfig& c = defaultTiltConfig()) {
-  TiltCore core = ready();
+  TiltCore core;
   core.boot(c);
   core.tick({false, false, false, false});
   return core;
