@@ -20,6 +20,8 @@
 #include <thread>
 #include <vector>
 
+#include "cablekit/console/api.hpp"
+#include "cablekit/console/server.hpp"
 #include "cablekit/control/force_control.hpp"
 #include "cablekit/device/canopen_backend.hpp"
 #include "cablekit/device/realtime.hpp"
@@ -86,25 +88,6 @@ struct Step {
   std::string controller;  ///< exercise: the controller asked for (empty: the runtime's own).
 };
 
-std::optional<DeviceEvent> hostEvent(const std::string& c) {
-  static const std::map<std::string, DeviceEvent> m = {
-      {"enable", DeviceEvent::Enable},
-      {"calibration_ok", DeviceEvent::CalibrationOk},
-      {"released", DeviceEvent::Released},
-      {"start_task", DeviceEvent::StartTask},
-      {"task_reached", DeviceEvent::TaskReached},
-      {"end_therapy", DeviceEvent::EndTherapy},
-      {"pause", DeviceEvent::Pause},
-      {"resume", DeviceEvent::Resume},
-      {"stop", DeviceEvent::Stop},
-      {"estop", DeviceEvent::EmergencyStop},
-      {"reset", DeviceEvent::Reset},
-      {"start", DeviceEvent::Start}};
-  const auto it = m.find(c);
-  if (it == m.end()) return std::nullopt;
-  return it->second;
-}
-
 bool isStateName(const std::string& s) {
   for (int k = 0; k < kDeviceStates; ++k)
     if (s == toString(static_cast<DeviceState>(k))) return true;
@@ -162,7 +145,7 @@ Step parseStep(const std::string& line, const std::string& where, const RobotMod
     return s;
   }
   if (s.cmd == "repair" || s.cmd == "press_button" || s.cmd == "release_button") return s;
-  const auto ev = hostEvent(s.cmd);
+  const auto ev = parseHostEvent(s.cmd);
   if (!ev) throw Error(fmt::format("{}: unknown command '{}' ({})", where, s.cmd, kKnown));
   s.host.event = *ev;
   if (s.cmd == "start_task" && j.contains("target_mm")) {
@@ -361,34 +344,18 @@ int cmdRun(const RunArgs& a) {
   const DeviceSpec& dev = model.device();
   const double period = 1.0 / dev.control_rate;
 
-  // Controller of the tasks.
-  RuntimeOptions ro = runtimeDefaults(model);
-  ControllerSpec& cs = ro.controller;
+  // Controller of the tasks, and the others an exercise may switch to.
+  std::optional<ControllerType> wanted;
   if (!a.controller.empty()) {
-    const auto type = parseControllerType(a.controller);
-    if (!type)
+    wanted = parseControllerType(a.controller);
+    if (!wanted)
       throw Error(
           fmt::format("--controller {}: unknown (joint, force, tunnel, wall)", a.controller));
-    if (*type != cs.type) {
-      cs = ControllerSpec{};
-      cs.type = *type;
-      cs.period = period;
-      cs.track_blocks = *type != ControllerType::Joint && model.numBlocks() > 0;
-    }
   }
-  const std::string ctlName = toString(cs.type);
-  // The controllers an exercise may switch to: those whose options hold for this robot.
   std::string unusable;
-  for (const ControllerType t :
-       {ControllerType::Joint, ControllerType::Force, ControllerType::Tunnel}) {
-    ControllerSpec s = cs;
-    s.type = t;
-    if (t == cs.type) continue;
-    if (const std::string e = s.validate(model); e.empty())
-      ro.alternatives.push_back(t);
-    else
-      unusable += fmt::format("; {}: {}", toString(t), e);
-  }
+  RuntimeOptions ro = runtimeOptionsWith(model, wanted, &unusable);
+  const ControllerSpec& cs = ro.controller;
+  const std::string ctlName = toString(cs.type);
 
   // The simulated device.
   Pose start = model.home();

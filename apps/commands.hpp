@@ -32,5 +32,7 @@ void addVisionCommands(CLI::App& app, int& rc);
 void addLogCommands(CLI::App& app, int& rc);
 /// autotune (cmd_autotune.cpp).
 void addAutotuneCommands(CLI::App& app, int& rc);
+/// serve: the therapist console's server (docs/console.md).
+void addServeCommands(CLI::App& app, int& rc);
 
 }  // namespace cablekit::cli

@@ -127,6 +127,7 @@ int main(int argc, char** argv) {
   cablekit::cli::addVisionCommands(app, rc);
   cablekit::cli::addLogCommands(app, rc);
   cablekit::cli::addAutotuneCommands(app, rc);
+  cablekit::cli::addServeCommands(app, rc);
   try {
     app.parse(argc, argv);  // runs the chosen subcommand's callback
   } catch (const CLI::ParseError& e) {

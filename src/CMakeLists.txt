@@ -1,6 +1,8 @@
 # Every src/<layer>/*.cpp is part of the library.
 file(GLOB CABLEKIT_SOURCES CONFIGURE_DEPENDS RELATIVE ${CMAKE_CURRENT_SOURCE_DIR}
      ${CMAKE_CURRENT_SOURCE_DIR}/*/*.cpp)
+# The console's server (src/console) is a library of its own, below.
+list(FILTER CABLEKIT_SOURCES EXCLUDE REGEX "^console/")
 add_library(cablekit ${CABLEKIT_SOURCES})
 add_library(cablekit::cablekit ALIAS cablekit)
 target_include_directories(cablekit PUBLIC
@@ -24,3 +26,13 @@ target_compile_options(cablekit PRIVATE -fno-math-errno)
 # The batched eigenvalue kernel is branch-free; without -ftrapping-math its selects over
 # divisions and square roots may be if-converted, and the loop vectorises.
 set_source_files_properties(indices/eigen_batch.cpp PROPERTIES COMPILE_OPTIONS -fno-trapping-math)
+
+# The console (docs/console.md): a library of its own, so that the core library needs neither
+# Boost.Beast and Asio (Debian libboost-dev, header-only) nor nlohmann-json.
+find_package(Boost 1.74 REQUIRED)
+file(GLOB CABLEKIT_CONSOLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/console/*.cpp)
+add_library(cablekit_console ${CABLEKIT_CONSOLE_SOURCES})
+add_library(cablekit::console ALIAS cablekit_console)
+target_link_libraries(cablekit_console PUBLIC cablekit::cablekit PRIVATE Boost::headers
+                      nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings)
+set_target_properties(cablekit_console PROPERTIES POSITION_INDEPENDENT_CODE ON)

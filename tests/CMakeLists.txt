@@ -14,7 +14,7 @@ endif()
 # Every tests/test_*.cpp is part of one GoogleTest executable; each TEST becomes a ctest entry.
 file(GLOB CABLEKIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(cablekit_tests ${CABLEKIT_TEST_SOURCES})
-target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit cablekit::json GTest::gtest GTest::gtest_main rapidcheck
+target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit cablekit::console cablekit::json GTest::gtest GTest::gtest_main rapidcheck
                       nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings ${GLPK_LIBRARY})
 target_include_directories(cablekit_tests SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})
 target_compile_definitions(cablekit_tests PRIVATE
@@ -49,6 +49,8 @@ endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 # The session-log tests read the files with SQLite itself (tests/test_log_store.cpp).
 target_link_libraries(cablekit_tests PRIVATE SQLite::SQLite3)
+# The console's tests talk to the server with a Beast client (tests/test_serve*.cpp).
+target_link_libraries(cablekit_tests PRIVATE Boost::headers)
 include(GoogleTest)
 if(CABLEKIT_SANITIZE)
   # simavr 1.6's avr_terminate leaves its IRQ tables and the ELF symbol table allocated; the

@@ -18,9 +18,9 @@ namespace {
 
 /// The layers, bottom to top; a file may include its own layer and the layers before it. The
 /// top-level headers (types.hpp, error.hpp) are below every layer; cablekit.hpp is exempt.
-const std::vector<std::string> kLayers = {"model",   "kinematics", "trajectory", "statics",
-                                          "indices", "workspace",  "dynamics",   "design",
-                                          "control", "session",    "device",     "log"};
+const std::vector<std::string> kLayers = {
+    "model",  "kinematics", "trajectory", "statics", "indices", "workspace", "dynamics",
+    "design", "control",    "session",    "device",  "log",     "console"};
 
 constexpr int kBelowAll = -1;  // rank of the top-level headers
 const fs::path kUmbrella = fs::path("include") / "cablekit" / "cablekit.hpp";

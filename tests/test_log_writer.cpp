@@ -28,6 +28,7 @@ class SlowStore final : public SessionStore {
   std::vector<Patient> patients() override { return s_.patients(); }
   long addPrescription(const Prescription& p) override { return s_.addPrescription(p); }
   Prescription prescription(long id) override { return s_.prescription(id); }
+  std::vector<Prescription> prescriptions(long p) override { return s_.prescriptions(p); }
   long beginSession(long p, const std::string& r) override { return s_.beginSession(p, r); }
   void endSession(long s, SessionState st) override { s_.endSession(s, st); }
   void append(long s, std::span<const LogSample> x, std::span<const LogEvent> e) override {

@@ -1,6 +1,8 @@
 // Umbrella header: the whole public API of cablekit.
 #pragma once
 
+#include "cablekit/console/api.hpp"
+#include "cablekit/console/server.hpp"
 #include "cablekit/control/block_control.hpp"
 #include "cablekit/control/controller.hpp"
 #include "cablekit/control/controllers.hpp"

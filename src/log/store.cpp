@@ -419,13 +419,12 @@ long SqliteStore::addPrescription(const Prescription& p) {
   return static_cast<long>(sqlite3_last_insert_rowid(db_));
 }
 
-Prescription SqliteStore::prescription(long id) {
-  std::lock_guard lock(mutex_);
-  Stmt s(db_, path_,
-         "SELECT id, patient, exercise, controller, mode, assist_level, workspace, repetitions, "
-         "duration, sample_rate FROM prescriptions WHERE id=?");
-  s.bind(1, id);
-  if (!s.step()) throw Error(fmt::format("{}: no prescription {}", path_, id));
+namespace {
+constexpr const char* kPrescriptionColumns =
+    "SELECT id, patient, exercise, controller, mode, assist_level, workspace, repetitions, "
+    "duration, sample_rate FROM prescriptions";
+/// The prescription of a row of kPrescriptionColumns.
+Prescription prescriptionRow(Stmt& s) {
   Prescription p;
   p.id = s.integer(0);
   p.patient = s.integer(1);
@@ -438,6 +437,26 @@ Prescription SqliteStore::prescription(long id) {
   p.duration = s.real(8);
   p.sample_rate = s.real(9);
   return p;
+}
+}  // namespace
+
+Prescription SqliteStore::prescription(long id) {
+  std::lock_guard lock(mutex_);
+  Stmt s(db_, path_, std::string(kPrescriptionColumns) + " WHERE id=?");
+  s.bind(1, id);
+  if (!s.step()) throw Error(fmt::format("{}: no prescription {}", path_, id));
+  return prescriptionRow(s);
+}
+
+std::vector<Prescription> SqliteStore::prescriptions(long patient) {
+  std::lock_guard lock(mutex_);
+  Stmt s(db_, path_,
+         std::string(kPrescriptionColumns) +
+             (patient > 0 ? " WHERE patient=? ORDER BY id" : " ORDER BY id"));
+  if (patient > 0) s.bind(1, patient);
+  std::vector<Prescription> out;
+  while (s.step()) out.push_back(prescriptionRow(s));
+  return out;
 }
 
 long SqliteStore::beginSession(long prescription, const std::string& robot) {

@@ -22,7 +22,8 @@ set(CABLEKIT_FUZZ_LIBRARY_SOURCES
   kinematics/inverse.cpp kinematics/blocks.cpp
   statics/tension_distribution.cpp statics/wrench_closure.cpp statics/wrench_set.cpp
   indices/indices.cpp indices/power.cpp
-  workspace/grid.cpp workspace/pose_indices.cpp)
+  workspace/grid.cpp workspace/pose_indices.cpp
+  device/state_machine.cpp console/api.cpp)
 list(TRANSFORM CABLEKIT_FUZZ_LIBRARY_SOURCES PREPEND ${src}/src/)
 # The properties and the command's number parsing (apps/ sources compiled in), shared by all.
 add_library(cablekit_fuzz_targets STATIC targets.cpp ${src}/apps/format.cpp ${src}/apps/common.cpp
@@ -58,5 +59,6 @@ cablekit_fuzzer(exercise exerciseInput ${src}/tests/exercises ${src}/data/exerci
 cablekit_fuzzer(csv csvInput ${src}/tests/exercises ${src}/data/exercises)
 cablekit_fuzzer(family familyInput ${src}/data/families)
 cablekit_fuzzer(numbers numbersInput)
+cablekit_fuzzer(console consoleInput)
 add_custom_target(cablekit_fuzzers DEPENDS robot_fuzzer exercise_fuzzer csv_fuzzer family_fuzzer
-                                           numbers_fuzzer)
+                                           numbers_fuzzer console_fuzzer)

@@ -186,4 +186,43 @@ void numbersInput(const std::string& input) {
   }
 }
 
+void consoleInput(const std::string& input) {
+  if (input.empty()) return;
+  const std::string body = input.substr(1);
+  const ConsoleRole role = (input[0] & 0x10) ? ConsoleRole::Patient : ConsoleRole::Therapist;
+  try {
+    switch (static_cast<unsigned char>(input[0]) % 5) {
+      case 0: {
+        const ConsoleCommand c = parseConsoleCommand(body, role);
+        if (c.cmd != "exercise" && (!parseHostEvent(c.cmd) || *parseHostEvent(c.cmd) != c.event))
+          violated("a command whose name is not the event it carries");
+        if (role == ConsoleRole::Patient && c.event != DeviceEvent::Stop &&
+            c.event != DeviceEvent::EmergencyStop)
+          violated("the patient view sent more than stop or estop");
+        break;
+      }
+      case 1:
+        if (parsePatientRequest(body).empty()) violated("an empty patient name");
+        break;
+      case 2: {
+        const Prescription p = parsePrescriptionRequest(body);
+        if (p.patient <= 0 || p.exercise.empty() || p.controller.empty() ||
+            !(p.assist_level >= 0 && p.assist_level <= 1) || p.repetitions < 1 ||
+            p.repetitions > 1000 || !(p.duration >= 0) || !(p.sample_rate > 0))
+          violated("a prescription outside its documented ranges");
+        break;
+      }
+      case 3:
+        if (parseSessionRequest(body) <= 0) violated("a prescription id <= 0");
+        break;
+      default:
+        if (parseId(body, "session") <= 0) violated("an id <= 0");
+        break;
+    }
+  } catch (const ApiError& e) {
+    if (e.status() != 400 && e.status() != 403) violated("a request error that is not 400 or 403");
+    if (std::string(e.what()).empty()) violated("a request error without a message");
+  }
+}
+
 }  // namespace cablekit::fuzz

@@ -23,16 +23,17 @@ void familyInput(const std::string& text);
 /// The command's number options: byte 0 picks the parser, mm/deg and a built-in robot.
 void numbersInput(const std::string& text);
 
+/// A console request (console/api.hpp): byte 0 picks the parser and the role, the rest is the body.
+void consoleInput(const std::string& text);
+
 /// A fuzz target: its name (the folder of its kept inputs) and its function.
 struct Target {
   const char* name;
   void (*run)(const std::string&);
 };
 /// Every target, in the order of tests/fuzz/CMakeLists.txt.
-inline constexpr Target kTargets[] = {{"robot", robotInput},
-                                      {"exercise", exerciseInput},
-                                      {"csv", csvInput},
-                                      {"family", familyInput},
-                                      {"numbers", numbersInput}};
+inline constexpr Target kTargets[] = {{"robot", robotInput},     {"exercise", exerciseInput},
+                                      {"csv", csvInput},         {"family", familyInput},
+                                      {"numbers", numbersInput}, {"console", consoleInput}};
 
 }  // namespace cablekit::fuzz

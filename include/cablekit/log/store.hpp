@@ -112,6 +112,8 @@ class SessionStore {
   virtual long addPrescription(const Prescription& p) = 0;
   /// The prescription; throws cablekit::Error naming the id when there is none.
   virtual Prescription prescription(long id) = 0;
+  /// The prescriptions of a patient (0: of everyone), oldest first.
+  virtual std::vector<Prescription> prescriptions(long patient = 0) = 0;
   /// Starts a running session of this process (prescription 0: none); returns its id.
   virtual long beginSession(long prescription, const std::string& robot) = 0;
   /// Ends a session with a final status.
@@ -155,6 +157,7 @@ class SqliteStore final : public SessionStore {
   std::vector<Patient> patients() override;
   long addPrescription(const Prescription& p) override;
   Prescription prescription(long id) override;
+  std::vector<Prescription> prescriptions(long patient = 0) override;
   long beginSession(long prescription, const std::string& robot) override;
   void endSession(long session, SessionState status) override;
   void append(long session, std::span<const LogSample> samples,
