@@ -14,6 +14,7 @@
 
 #include "cablekit/error.hpp"
 #include "cablekit/log/store.hpp"
+#include "cablekit_json/results.hpp"
 #include "commands.hpp"
 
 namespace cablekit::cli {
@@ -28,18 +29,6 @@ struct LogArgs {
   bool csv = false;
   std::string out;
 };
-
-json sessionJson(const SessionInfo& s) {
-  return {{"id", s.id},
-          {"prescription", s.prescription ? json(s.prescription) : json(nullptr)},
-          {"patient", s.patient_name.empty() ? json(nullptr) : json(s.patient_name)},
-          {"robot", s.robot},
-          {"started", s.started},
-          {"ended", s.ended.empty() ? json(nullptr) : json(s.ended)},
-          {"status", toString(s.status)},
-          {"samples", s.samples},
-          {"events", s.events}};
-}
 
 /// The session named on the command line; throws naming the file and what is there.
 SessionInfo findSession(SqliteStore& store, const std::string& text) {
@@ -68,7 +57,7 @@ int cmdList(const LogArgs& a) {
   const auto all = store.sessions();
   if (a.json) {
     json j = json::array();
-    for (const SessionInfo& s : all) j.push_back(sessionJson(s));
+    for (const SessionInfo& s : all) j.push_back(toJson(s));
     fmt::print("{}\n", j.dump());
     return 0;
   }
@@ -90,27 +79,12 @@ int cmdShow(const LogArgs& a) {
   std::optional<Prescription> p;
   if (s.prescription) p = store.prescription(s.prescription);
   if (a.json) {
-    json j = sessionJson(s);
-    if (p)
-      j["prescription"] = {{"id", p->id},
-                           {"exercise", p->exercise},
-                           {"controller", p->controller},
-                           {"mode", p->mode},
-                           {"assist_level", p->assist_level},
-                           {"workspace", p->workspace},
-                           {"repetitions", p->repetitions},
-                           {"duration", p->duration},
-                           {"sample_rate", p->sample_rate}};
+    json j = toJson(s);
+    if (p) j["prescription"] = toJson(*p);
     json ev = json::array();
-    for (const LogEvent& e : events)
-      ev.push_back({{"t", e.time},
-                    {"kind", toString(e.kind)},
-                    {"source", std::string(e.sourceText())},
-                    {"text", std::string(e.message())}});
+    for (const LogEvent& e : events) ev.push_back(toJson(e));
     j["events"] = ev;
-    json m = json::object();
-    for (const LogMeasure& x : measures) m[x.name] = {{"value", x.value}, {"unit", x.unit}};
-    j["measures"] = m;
+    j["measures"] = measuresJson(measures);
     fmt::print("{}\n", j.dump());
     return 0;
   }

@@ -4,7 +4,11 @@
 #include <cmath>
 #include <numbers>
 
+#include "cablekit/device/state_machine.hpp"
+
 namespace cablekit {
+
+using nlohmann::json;
 namespace {
 
 template <class V>
@@ -154,6 +158,55 @@ nlohmann::json toJson(const RobotModel& model, const SimulationOptions& o,
     std::visit([&](const auto& v) { (*at)[key] = v; }, e.value);
   }
   return j;
+}
+
+json toJson(const SessionInfo& s) {
+  return {{"id", s.id},
+          {"prescription", s.prescription ? json(s.prescription) : json(nullptr)},
+          {"patient", s.patient_name.empty() ? json(nullptr) : json(s.patient_name)},
+          {"patient_id", s.patient},
+          {"robot", s.robot},
+          {"started", s.started},
+          {"ended", s.ended.empty() ? json(nullptr) : json(s.ended)},
+          {"status", toString(s.status)},
+          {"samples", s.samples},
+          {"events", s.events}};
+}
+
+json toJson(const Prescription& p) {
+  return {{"id", p.id},
+          {"patient", p.patient},
+          {"exercise", p.exercise},
+          {"controller", p.controller},
+          {"mode", p.mode},
+          {"assist_level", p.assist_level},
+          {"workspace", p.workspace},
+          {"repetitions", p.repetitions},
+          {"duration", p.duration},
+          {"sample_rate", p.sample_rate}};
+}
+
+json toJson(const LogEvent& e) {
+  return {{"t", e.time},
+          {"kind", toString(e.kind)},
+          {"source", std::string(e.sourceText())},
+          {"text", std::string(e.message())}};
+}
+
+json toJson(const LogSample& s) {
+  return {{"t", s.time},
+          {"state", toString(static_cast<DeviceState>(s.state))},
+          {"pose", array(s.pose)},
+          {"reference", array(s.reference)},
+          {"tension", array(s.tension)},
+          {"tension_cmd", array(s.tension_cmd)},
+          {"force", array(s.force)}};
+}
+
+json measuresJson(const std::vector<LogMeasure>& measures) {
+  json m = json::object();
+  for (const LogMeasure& x : measures) m[x.name] = {{"value", x.value}, {"unit", x.unit}};
+  return m;
 }
 
 }  // namespace cablekit

@@ -33,6 +33,6 @@ find_package(Boost 1.74 REQUIRED)
 file(GLOB CABLEKIT_CONSOLE_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/console/*.cpp)
 add_library(cablekit_console ${CABLEKIT_CONSOLE_SOURCES})
 add_library(cablekit::console ALIAS cablekit_console)
-target_link_libraries(cablekit_console PUBLIC cablekit::cablekit PRIVATE Boost::headers
+target_link_libraries(cablekit_console PUBLIC cablekit::cablekit PRIVATE cablekit::json Boost::headers
                       nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings)
 set_target_properties(cablekit_console PROPERTIES POSITION_INDEPENDENT_CODE ON)

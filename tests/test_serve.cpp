@@ -62,7 +62,8 @@ std::unique_ptr<ConsoleServer> startServer(const Scratch& s, const std::string& 
   o.robot = robot;
   o.db = s.db();
   o.port = 0;
-  o.realtime_priority = false;  // a shared test machine
+  // This shared machine (2 cores, load ~8) wakes the loop late now and then: counted, not faulted.
+  o.late_is_fault = false;
   auto server = std::make_unique<ConsoleServer>(o);
   server->start();
   return server;
@@ -140,7 +141,7 @@ struct WsClient {
   websocket::stream<beast::tcp_stream> ws{io};
   beast::flat_buffer buf;
 
-  /// Connects with `token`; returns the HTTP status of a refused upgrade (0 when accepted).
+  /// Connects with `token`; 0 when accepted, -1 when refused.
   int open(int port, const std::string& token) {
     beast::get_lowest_layer(ws).connect(
         tcp::endpoint(net::ip::make_address("127.0.0.1"), static_cast<unsigned short>(port)));
@@ -150,7 +151,7 @@ struct WsClient {
     websocket::response_type res;
     beast::error_code ec;
     ws.handshake(res, "127.0.0.1:" + std::to_string(port), "/ws", ec);
-    return ec ? static_cast<int>(res.result_int()) : 0;
+    return ec ? -1 : 0;
   }
   json next() {
     buf.consume(buf.size());
@@ -275,11 +276,20 @@ TEST(Serve, TokensAreRandomKeptBesideTheDatabaseAndChecked) {
               200);
     // The patient view: no records, no control but stop and estop.
     EXPECT_EQ(get(port, "/api/patients", patient).status, 403);
-    // The WebSocket: refused without the token or from a foreign origin.
-    WsClient none;
-    EXPECT_EQ(none.open(port, ""), 401);
-    WsClient wrongWs;
-    EXPECT_EQ(wrongWs.open(port, patient + "x"), 401);
+    // The WebSocket: refused without the token, with a wrong one, from a foreign origin.
+    const std::string upgrade =
+        "GET /ws HTTP/1.1\r\nHost: x\r\nUpgrade: websocket\r\nConnection: Upgrade\r\n"
+        "Sec-WebSocket-Version: 13\r\nSec-WebSocket-Key: dGhlIHNhbXBsZSBub25jZQ==\r\n";
+    EXPECT_EQ(raw(port, upgrade + "\r\n"), "HTTP/1.1 401 Unauthorized");
+    EXPECT_EQ(raw(port, upgrade + "Authorization: Bearer " + patient + "x\r\n\r\n"),
+              "HTTP/1.1 401 Unauthorized");
+    EXPECT_EQ(raw(port, upgrade + "Authorization: Bearer " + token +
+                            "\r\nOrigin: http://evil.example\r\n\r\n"),
+              "HTTP/1.1 403 Forbidden");
+    EXPECT_EQ(raw(port, upgrade + "Authorization: Bearer " + token + "\r\n\r\n"),
+              "HTTP/1.1 101 Switching Protocols");
+    WsClient ok;
+    EXPECT_EQ(ok.open(port, token), 0);
   }
   // A second start reads the same tokens from the file.
   auto again = startServer(s);
@@ -348,7 +358,7 @@ TEST(Serve, RoutesAnswerGoodInputAndNameWhatIsWrongInBadInput) {
       {{{"patient", 999}, {"exercise", "ennaiem_figure8"}, {"controller", "joint"}},
        "no patient 999"},
       {{{"patient", annId}, {"exercise", "cube2_elbow_flexion"}, {"controller", "joint"}},
-       "cannot run on robot ennaiem"},
+       "but robot 'ennaiem' is 1R2T"},
       {{{"patient", annId}, {"exercise", "nothing"}, {"controller", "joint"}},
        "not a built-in exercise"},
       {{{"patient", annId}, {"exercise", "../../etc/passwd"}, {"controller", "joint"}},
@@ -408,7 +418,7 @@ TEST(Serve, RoutesAnswerGoodInputAndNameWhatIsWrongInBadInput) {
       {{{"cmd", 3}}, "\"cmd\" must be a string"},
       {{{"command", "enable"}}, "\"cmd\" is missing"},
       {{{"cmd", "enable"}, {"now", true}}, "\"now\": unknown field"},
-      {{{"cmd", "exercise"}, {"name", "cube2_elbow_flexion"}}, "cannot run on robot ennaiem"},
+      {{{"cmd", "exercise"}, {"name", "cube2_elbow_flexion"}}, "but robot 'ennaiem' is 1R2T"},
       {{{"cmd", "exercise"}, {"name", "x/y"}}, "lower-case letters"}};
   for (const auto& [body, what] : badCommands) {
     a = post(port, cmdPath, body, t);
@@ -486,11 +496,8 @@ TEST(Serve, WholeSessionThroughTheApiIsLoggedRowForRow) {
   EXPECT_TRUE(hasEvent(end, "runtime", "trajectory_control -> task_completed"));
   EXPECT_FALSE(hasEvent(end, "runtime", "emergency"));
   // The samples: at the prescription's 100 Hz over the session's duration (a measure).
-  double duration = 0, cycles = 0;
-  for (const json& m : end["measures"]) {
-    if (m["name"] == "duration") duration = m["value"].get<double>();
-    if (m["name"] == "cycles") cycles = m["value"].get<double>();
-  }
+  const double duration = end["measures"]["duration"]["value"].get<double>();
+  const double cycles = end["measures"]["cycles"]["value"].get<double>();
   EXPECT_GT(duration, 15.0);  // the figure-eight alone lasts 15 s
   EXPECT_NEAR(cycles, duration * 1000, 2);
   const long samples = end["samples"].get<long>();

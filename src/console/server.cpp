@@ -39,6 +39,7 @@
 #include "cablekit/model/load.hpp"
 #include "cablekit/statics/exercise_check.hpp"
 #include "cablekit/trajectory/exercises.hpp"
+#include "cablekit_json/results.hpp"
 
 namespace cablekit {
 namespace {
@@ -108,12 +109,6 @@ std::string str(beast::string_view v) {
   return std::string(v.data(), v.size());
 }
 
-json vectorJson(const Eigen::Ref<const Eigen::VectorXd>& v) {
-  json a = json::array();
-  for (Eigen::Index i = 0; i < v.size(); ++i) a.push_back(v[i]);
-  return a;
-}
-
 /// An HTTP answer: its status, its JSON body and, for 405, the methods allowed.
 struct Reply {
   int status = 200;
@@ -138,7 +133,8 @@ struct LiveSession {
   std::atomic<bool> stop{false}, done{false}, failed{false};
   std::atomic<int> state{0}, task{-1}, tasks{0};  // the runtime's, as of its last cycle
   std::atomic<double> time{0.0};
-  long every = 1;  // cycles between live samples
+  std::atomic<long> late{0};  // wake-ups more than half a period late
+  long every = 1;             // cycles between live samples
   std::thread thread;
   JitterStatistics jitter;
   RealTimeSetup setup;
@@ -368,32 +364,6 @@ struct ConsoleServer::Impl {
     return parseId(query.substr(prefix.size()), key);
   }
 
-  static json toJson(const Prescription& p) {
-    return {{"id", p.id},
-            {"patient", p.patient},
-            {"exercise", p.exercise},
-            {"controller", p.controller},
-            {"mode", p.mode},
-            {"assist_level", p.assist_level},
-            {"workspace", p.workspace},
-            {"repetitions", p.repetitions},
-            {"duration", p.duration},
-            {"sample_rate", p.sample_rate}};
-  }
-
-  static json toJson(const SessionInfo& s) {
-    return {{"id", s.id},
-            {"prescription", s.prescription},
-            {"patient", s.patient},
-            {"patient_name", s.patient_name},
-            {"robot", s.robot},
-            {"started", s.started},
-            {"ended", s.ended.empty() ? json(nullptr) : json(s.ended)},
-            {"status", toString(s.status)},
-            {"samples", s.samples},
-            {"events", s.events}};
-  }
-
   /// The controller type of a name usable on this robot; ApiError 400 otherwise.
   ControllerType usableController(const std::string& name) const {
     const auto t = parseControllerType(name);
@@ -414,8 +384,14 @@ struct ConsoleServer::Impl {
     if (std::find(names.begin(), names.end(), name) == names.end())
       throw ApiError(400, fmt::format("exercise '{}': not a built-in exercise ({})", name,
                                       fmt::join(names, ", ")));
-    Trajectory t = loadTrajectory(name);
-    const ExerciseCheck chk = checkExercise(model, t);
+    Trajectory t;
+    ExerciseCheck chk;
+    try {
+      t = loadTrajectory(name);
+      chk = checkExercise(model, t);
+    } catch (const Error& e) {
+      throw ApiError(400, e.what());  // it names the exercise and what does not fit
+    }
     if (!chk.ok())
       throw ApiError(400, fmt::format("exercise '{}' cannot run on robot {}: it {}", name,
                                       model.name(), chk.failure()));
@@ -439,16 +415,9 @@ struct ConsoleServer::Impl {
     if (!s) throw ApiError(404, fmt::format("no session {}", id));
     json j = toJson(*s);
     json ev = json::array();
-    for (const LogEvent& e : store->events(id))
-      ev.push_back({{"t", e.time},
-                    {"kind", toString(e.kind)},
-                    {"source", std::string(e.sourceText())},
-                    {"text", std::string(e.message())}});
-    json ms = json::array();
-    for (const LogMeasure& m : store->measures(id))
-      ms.push_back({{"name", m.name}, {"value", m.value}, {"unit", m.unit}});
+    for (const LogEvent& e : store->events(id)) ev.push_back(toJson(e));
     j["events"] = ev;
-    j["measures"] = ms;
+    j["measures"] = measuresJson(store->measures(id));
     const bool live = session && session->id == id;
     j["state"] =
         live ? json(toString(static_cast<DeviceState>(session->state.load()))) : json(nullptr);
@@ -489,16 +458,17 @@ struct ConsoleServer::Impl {
     s->id = store->beginSession(p.id, model.name());
     s->writer = std::make_unique<SessionWriter>(*store, s->id, wo);
     LiveSession* ls = s.get();
-    const bool priority = opt.realtime_priority;
-    s->thread = std::thread([ls, rate, priority] {
+    const bool priority = opt.realtime_priority, lateFault = opt.late_is_fault;
+    s->thread = std::thread([ls, rate, priority, lateFault] {
       RealTimeOptions o;
       o.period = 1.0 / rate;
       o.try_fifo = o.try_lock = priority;
       ls->jitter = runRealTime(
           o,
-          [ls](long k, bool late) {
+          [ls, lateFault](long k, bool late) {
             CycleTiming timing;
-            timing.late = late;
+            timing.late = late && lateFault;
+            if (late) ls->late.fetch_add(1, std::memory_order_relaxed);
             ls->rt->cycle(timing);
             if (ls->sim->advance() == BackendStatus::Failed) {
               ls->failed.store(true);
@@ -518,6 +488,9 @@ struct ConsoleServer::Impl {
       ls->done.store(true);
     });
     session = std::move(s);
+    // Commands are taken once the runtime has switched on (its first cycle), as cablekit run's.
+    for (int i = 0; i < 1000 && session->state.load() == 0 && !session->done; ++i)
+      std::this_thread::sleep_for(std::chrono::milliseconds(1));
     return session->id;
   }
 
@@ -539,6 +512,7 @@ struct ConsoleServer::Impl {
         {"dropped_events", static_cast<double>(rt.droppedEvents()), "events"},
         {"jitter_p99", s.jitter.p99, "s"},
         {"overruns", static_cast<double>(s.jitter.overruns), "cycles"},
+        {"late_wakeups", static_cast<double>(s.late.load()), "cycles"},
         {"ok", status == SessionState::Completed ? 1.0 : 0.0, "bool"}};
     try {
       for (const LogMeasure& m : measures) store->addMeasure(s.id, m);
@@ -566,13 +540,10 @@ struct ConsoleServer::Impl {
       }
       const LogEvent le = toLogEvent(e, who);
       s.writer->event(le);
-      broadcastText(json{{"type", "event"},
-                         {"session", s.id},
-                         {"t", le.time},
-                         {"kind", toString(le.kind)},
-                         {"source", std::string(le.sourceText())},
-                         {"text", std::string(le.message())}}
-                        .dump());
+      json j = toJson(le);
+      j["type"] = "event";
+      j["session"] = s.id;
+      broadcastText(j.dump());
     }
   }
 
@@ -765,16 +736,10 @@ void ConsoleServer::Impl::broadcastText(const std::string& text) {
 }
 
 void ConsoleServer::Impl::broadcastState(const LogSample& s) {
-  json j = {{"type", "state"},
-            {"session", session ? session->id : 0},
-            {"t", s.time},
-            {"state", toString(static_cast<DeviceState>(s.state))},
-            {"task", session ? session->task.load() + 1 : 0},
-            {"pose", vectorJson(s.pose)},
-            {"reference", vectorJson(s.reference)},
-            {"tension", vectorJson(s.tension)},
-            {"tension_cmd", vectorJson(s.tension_cmd)},
-            {"force", vectorJson(s.force)}};
+  json j = toJson(s);
+  j["type"] = "state";
+  j["session"] = session ? session->id : 0;
+  j["task"] = session ? session->task.load() + 1 : 0;
   for (const auto& w : sockets) {
     j["seq"] = ++w->seq;
     w->send(j.dump());

@@ -32,6 +32,10 @@ struct ConsoleOptions {
   /// The control loop asks for SCHED_FIFO and locked memory (device/realtime.hpp); tests on a
   /// shared machine turn it off.
   bool realtime_priority = true;
+  /// A wake-up of the loop more than half a period late is the runtime's watchdog fault (as in
+  /// cablekit run --realtime). False: late wake-ups are only counted (measure late_wakeups): for
+  /// the simulated device on a loaded machine, whose plant steps one period per cycle anyway.
+  bool late_is_fault = true;
 };
 
 /// The server: binds on construction (throws cablekit::Error naming what is wrong), serves

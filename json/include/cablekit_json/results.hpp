@@ -9,6 +9,7 @@
 
 #include "cablekit/control/controller.hpp"
 #include "cablekit/dynamics/measures.hpp"
+#include "cablekit/log/store.hpp"
 #include "cablekit/model/robot_model.hpp"
 #include "cablekit/session/measures.hpp"
 #include "cablekit/session/session.hpp"
@@ -45,5 +46,18 @@ nlohmann::json toJson(const RobotModel& model, const RunVerdict& v);
 /// record; the controller's figures merged in (dotted keys as nested objects).
 nlohmann::json toJson(const RobotModel& model, const SimulationOptions& o,
                       const SimulationResult& r);
+/// A logged session (`cablekit log list --json`, the console): {id, prescription (null: none),
+/// patient (the name, null: none), patient_id (0: none), robot, started, ended, status, samples,
+/// events}.
+nlohmann::json toJson(const SessionInfo& s);
+/// A prescription: {id, patient, exercise, controller, mode, assist_level, workspace,
+/// repetitions, duration, sample_rate}.
+nlohmann::json toJson(const Prescription& p);
+/// A logged event: {t, kind, source, text}.
+nlohmann::json toJson(const LogEvent& e);
+/// A logged sample: {t, state (the state's name), pose, reference, tension, tension_cmd, force}.
+nlohmann::json toJson(const LogSample& s);
+/// A session's measures as an object: {NAME: {value, unit}}.
+nlohmann::json measuresJson(const std::vector<LogMeasure>& measures);
 
 }  // namespace cablekit
