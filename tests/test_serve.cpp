@@ -158,11 +158,29 @@ struct WsClient {
     ws.read(buf);
     return json::parse(beast::buffers_to_string(buf.data()));
   }
-  /// Drops the connection without a closing handshake (a browser killed, a cable pulled).
+  /// Reads every message on a thread of its own, as a browser does (reading answers the
+  /// server's pings; a client that never reads is dropped as silent).
+  void keepReading() {
+    reader = std::thread([this] {
+      beast::flat_buffer b;
+      beast::error_code ec;
+      for (;;) {
+        ws.read(b, ec);
+        if (ec) break;
+        b.consume(b.size());
+      }
+    });
+  }
+  /// Drops the connection without a closing handshake (a browser killed).
   void drop() {
     beast::error_code ec;
-    beast::get_lowest_layer(ws).socket().close(ec);
+    auto& s = beast::get_lowest_layer(ws).socket();
+    s.shutdown(tcp::socket::shutdown_both, ec);
+    if (reader.joinable()) reader.join();
+    s.close(ec);
   }
+  ~WsClient() { drop(); }
+  std::thread reader;
 };
 
 /// Waits until GET /api/sessions/ID satisfies `done` (or `seconds` pass); returns the last answer.
@@ -585,8 +603,10 @@ TEST(Serve, WatchdogPausesWhenTheTherapistsConnectionDropsDuringMotion) {
   const long id = post(port, "/api/sessions", {{"prescription", rx}}, t).body["id"].get<long>();
   auto ws = std::make_unique<WsClient>();
   ASSERT_EQ(ws->open(port, t), 0);
+  ws->keepReading();
   WsClient patient;  // a patient's view watching: it does not keep the motion going
   ASSERT_EQ(patient.open(port, server->patientToken()), 0);
+  patient.keepReading();
   calibrate(port, t, id);
   command(port, t, id, {{"cmd", "exercise"}});
   ASSERT_EQ(waitState(port, t, id, "trajectory_control", 5)["state"], "trajectory_control");
@@ -611,6 +631,7 @@ TEST(Serve, WatchdogPausesWhenTheTherapistsConnectionDropsDuringMotion) {
   // Reconnected, the therapist resumes.
   WsClient back;
   ASSERT_EQ(back.open(port, t), 0);
+  back.keepReading();
   command(port, t, id, {{"cmd", "resume"}});
   EXPECT_EQ(waitState(port, t, id, "trajectory_control", 3)["state"], "trajectory_control");
 }

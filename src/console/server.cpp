@@ -109,6 +109,12 @@ std::string str(beast::string_view v) {
   return std::string(v.data(), v.size());
 }
 
+/// JSON text whatever the strings hold: bytes that are not UTF-8 (a path or header of random
+/// bytes quoted in an error) become U+FFFD instead of throwing.
+std::string dumped(const json& j) {
+  return j.dump(-1, ' ', false, json::error_handler_t::replace);
+}
+
 /// An HTTP answer: its status, its JSON body and, for 405, the methods allowed.
 struct Reply {
   int status = 200;
@@ -521,7 +527,7 @@ struct ConsoleServer::Impl {
       fmt::print(stderr, "cablekit serve: session {}: ending it failed: {}\n", s.id, e.what());
     }
     broadcastText(
-        json{{"type", "session_end"}, {"session", s.id}, {"status", toString(status)}}.dump());
+        dumped({{"type", "session_end"}, {"session", s.id}, {"status", toString(status)}}));
     session.reset();
   }
 
@@ -543,7 +549,7 @@ struct ConsoleServer::Impl {
       json j = toJson(le);
       j["type"] = "event";
       j["session"] = s.id;
-      broadcastText(j.dump());
+      broadcastText(dumped(j));
     }
   }
 
@@ -742,7 +748,7 @@ void ConsoleServer::Impl::broadcastState(const LogSample& s) {
   j["task"] = session ? session->task.load() + 1 : 0;
   for (const auto& w : sockets) {
     j["seq"] = ++w->seq;
-    w->send(j.dump());
+    w->send(dumped(j));
   }
 }
 
@@ -799,7 +805,7 @@ struct HttpConnection : std::enable_shared_from_this<HttpConnection> {
     if (r.status == 401) res->set(http::field::www_authenticate, "Bearer");
     if (!r.allow.empty()) res->set(http::field::allow, r.allow);
     res->keep_alive(keep);
-    res->body() = r.body.dump() + "\n";
+    res->body() = dumped(r.body) + "\n";
     res->prepare_payload();
     http::async_write(stream, *res,
                       [self = shared_from_this(), res, keep](beast::error_code ec, std::size_t) {
@@ -856,15 +862,15 @@ std::string ConsoleServer::Impl::wsCommand(const std::string& text, ConsoleRole 
     // The same checks as POST /api/sessions/ID/command: the body without its "session".
     json body = j.is_object() ? j : json();
     if (body.is_object()) body.erase("session");
-    const Reply r = command(id, j.is_object() ? body.dump() : text, who);
+    const Reply r = command(id, j.is_object() ? dumped(body) : text, who);
     json out = r.body;
     out["type"] = "reply";
     out["status"] = r.status;
-    return out.dump();
+    return dumped(out);
   } catch (const ApiError& e) {
-    return json{{"type", "reply"}, {"status", e.status()}, {"error", e.what()}}.dump();
+    return dumped({{"type", "reply"}, {"status", e.status()}, {"error", e.what()}});
   } catch (const std::exception& e) {
-    return json{{"type", "reply"}, {"status", 500}, {"error", e.what()}}.dump();
+    return dumped({{"type", "reply"}, {"status", 500}, {"error", e.what()}});
   }
 }
 
