@@ -471,7 +471,9 @@ TEST(Serve, RoutesAnswerGoodInputAndNameWhatIsWrongInBadInput) {
   EXPECT_EQ(get(port, "/api/nothing", t).status, 404);
   EXPECT_EQ(get(port, "/api/sessions/1/nothing", t).status, 404);
   EXPECT_EQ(get(port, "/index.html", t).status, 404);
-  EXPECT_EQ(request(port, http::verb::delete_, "/api/patients", "", t).status, 405);
+  const Answer del = request(port, http::verb::delete_, "/api/patients", "", t);
+  EXPECT_EQ(del.status, 405);
+  EXPECT_NE(errorOf(del).find("method not allowed (GET, POST)"), std::string::npos) << del.text;
   EXPECT_EQ(request(port, http::verb::put, "/api/sessions", "{}", t).status, 405);
   EXPECT_EQ(get(port, cmdPath, t).status, 405);
   EXPECT_EQ(request(port, http::verb::post, "/api/patients",

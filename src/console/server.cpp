@@ -275,19 +275,22 @@ struct ConsoleServer::Impl {
     const std::string_view path = target.substr(0, q);
     const std::string_view query = q == std::string_view::npos ? "" : target.substr(q + 1);
     const http::verb m = req.method();
-    auto only = [&](std::initializer_list<http::verb> allowed) {
+    // A 405 with its Allow header when the method is not one of `allowed`.
+    auto only = [&](std::initializer_list<http::verb> allowed) -> std::optional<Reply> {
       std::string names;
       for (const http::verb v : allowed) {
-        if (v == m) return;
+        if (v == m) return std::nullopt;
         names += (names.empty() ? "" : ", ") + str(http::to_string(v));
       }
-      throw ApiError(
+      Reply r = error(
           405, fmt::format("{} {}: method not allowed ({})", str(http::to_string(m)), path, names));
+      r.allow = names;
+      return r;
     };
     ConsoleRole who = ConsoleRole::Patient;
     if (path == "/api/health") {
       if (auto r = refuse(req, false, who)) return *r;
-      only({http::verb::get});
+      if (auto r = only({http::verb::get})) return *r;
       return {200, {{"ok", true}, {"robot", model.name()}, {"backend", opt.backend}}, ""};
     }
     if (!path.starts_with("/api/"))
@@ -302,7 +305,7 @@ struct ConsoleServer::Impl {
     // /api/patients, /api/prescriptions, /api/sessions, /api/sessions/ID[/command]
     const std::string_view rest = path.substr(5);
     if (rest == "patients") {
-      only({http::verb::get, http::verb::post});
+      if (auto r = only({http::verb::get, http::verb::post})) return *r;
       therapistOnly();
       if (m == http::verb::get) {
         json a = json::array();
@@ -316,7 +319,7 @@ struct ConsoleServer::Impl {
       return {201, {{"id", store->addPatient(name)}}, ""};
     }
     if (rest == "prescriptions") {
-      only({http::verb::get, http::verb::post});
+      if (auto r = only({http::verb::get, http::verb::post})) return *r;
       therapistOnly();
       if (m == http::verb::get) {
         const long patient = queryId(query, "patient");
@@ -329,7 +332,7 @@ struct ConsoleServer::Impl {
       return {201, {{"id", store->addPrescription(p)}}, ""};
     }
     if (rest == "sessions") {
-      only({http::verb::get, http::verb::post});
+      if (auto r = only({http::verb::get, http::verb::post})) return *r;
       therapistOnly();
       if (m == http::verb::get) {
         const long patient = queryId(query, "patient");
@@ -348,12 +351,12 @@ struct ConsoleServer::Impl {
       idText = idText.substr(0, slash);
       const long id = parseId(idText, "session");
       if (tail.empty()) {
-        only({http::verb::get});
+        if (auto r = only({http::verb::get})) return *r;
         therapistOnly();
         return sessionReply(id);
       }
       if (tail == "/command") {
-        only({http::verb::post});
+        if (auto r = only({http::verb::post})) return *r;
         return command(id, req.body(), who);
       }
     }
