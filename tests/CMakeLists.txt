@@ -14,7 +14,7 @@ endif()
 # Every tests/test_*.cpp is part of one GoogleTest executable; each TEST becomes a ctest entry.
 file(GLOB CABLEKIT_TEST_SOURCES CONFIGURE_DEPENDS ${CMAKE_CURRENT_SOURCE_DIR}/test_*.cpp)
 add_executable(cablekit_tests ${CABLEKIT_TEST_SOURCES})
-target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit cablekit::json GTest::gtest GTest::gtest_main rapidcheck
+target_link_libraries(cablekit_tests PRIVATE cablekit::cablekit cablekit::console cablekit::json GTest::gtest GTest::gtest_main rapidcheck
                       nlohmann_json::nlohmann_json fmt::fmt cablekit_warnings ${GLPK_LIBRARY})
 target_include_directories(cablekit_tests SYSTEM PRIVATE ${GLPK_INCLUDE_DIR})
 # The checkout's paths are compiled into one generated source (test_paths.hpp declares them): the
@@ -67,6 +67,8 @@ endif()
 target_link_libraries(cablekit_tests PRIVATE CLI11::CLI11)
 # The session-log tests read the files with SQLite itself (tests/test_log_store.cpp).
 target_link_libraries(cablekit_tests PRIVATE SQLite::SQLite3)
+# The console's tests talk to the server with a Beast client (tests/test_serve*.cpp).
+target_link_libraries(cablekit_tests PRIVATE Boost::headers)
 include(GoogleTest)
 if(CABLEKIT_SANITIZE)
   # The test sources are glue around the library, which keeps the build type's optimisation:
