@@ -19,6 +19,7 @@
 #include "cablekit/design/optimize.hpp"
 #include "cablekit/design/task.hpp"
 #include "cablekit/device/camera.hpp"
+#include "cablekit/device/camera_pose_source.hpp"
 #include "cablekit/device/can.hpp"
 #include "cablekit/device/canopen.hpp"
 #include "cablekit/device/canopen_backend.hpp"
